@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(angiocosim VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for the three programs and their libraries. Release by default: the
+# mechanics solve is the hot path and users run studies with hundreds of solves.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ANGIO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ANGIO_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(ANGIO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_compile_options(-Wall -Wextra)
+if(ANGIO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf 3.21 REQUIRED)
+find_package(cppzmq REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD + UMFPACK
+
+# A build id recorded in every trace header: which sources produced a trace.
+execute_process(COMMAND git -C "${CMAKE_CURRENT_SOURCE_DIR}" describe --always --dirty
+  OUTPUT_VARIABLE ANGIO_GIT_ID OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ANGIO_GIT_ID)
+  set(ANGIO_GIT_ID "unknown")
+endif()
+set(ANGIO_BUILD_ID "${PROJECT_VERSION}+${ANGIO_GIT_ID}-${CMAKE_BUILD_TYPE}")
+
+if(ANGIO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Each folder is one concept; the order follows the dependencies.
+add_subdirectory(geometry)
+add_subdirectory(model)
+add_subdirectory(protocol)
+add_subdirectory(mechanics_service)
+add_subdirectory(growth_service)
+add_subdirectory(orchestrator)
+if(ANGIO_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(ANGIO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,44 @@
+#pragma once
+// The gel mesh both services share: node coordinates in the reference configuration, hex8
+// connectivity (VTK order) and named boundary face sets. Plain data; the protocol's Mesh
+// message converts to and from it one to one (protocol/mesh_codec.hpp).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/hex8.hpp"
+
+namespace angio::geometry {
+
+struct FaceSet {
+  std::string name;
+  std::vector<std::uint32_t> nodes;                 // sorted, unique
+  std::vector<std::array<std::uint32_t, 4>> quads;  // boundary faces, outward by right hand
+  int normal_axis = -1;                             // 0/1/2 for an axis-aligned plane
+  double plane_coordinate = 0;
+};
+
+struct HexMesh {
+  std::vector<Vec3> nodes;
+  std::vector<std::array<std::uint32_t, 8>> elements;
+  std::vector<FaceSet> face_sets;
+  std::array<int, 3> divisions{0, 0, 0};  // structured meshes only
+
+  std::size_t node_count() const { return nodes.size(); }
+  std::size_t element_count() const { return elements.size(); }
+  // Corner coordinates of element e, optionally displaced by u (3 per node, node-major).
+  Hex8Coordinates element_coordinates(std::size_t e) const;
+  Hex8Coordinates element_coordinates(std::size_t e, const std::vector<double>& u) const;
+  const FaceSet* find_face_set(const std::string& name) const;
+};
+
+// A structured box [lo, hi] with n = (nx, ny, nz) divisions. Node (i, j, k) has id
+// i + (nx+1)(j + (ny+1) k). Face sets "x_min", "x_max", "y_min", "y_max", "z_min", "z_max".
+HexMesh make_box_mesh(const Vec3& lo, const Vec3& hi, std::array<int, 3> divisions);
+
+// Throws std::invalid_argument naming the first problem: node ids out of range, a face set
+// referring to missing nodes, an element with non-positive volume.
+void validate(const HexMesh& mesh);
+
+}  // namespace angio::geometry

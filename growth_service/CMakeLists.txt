@@ -1,0 +1,1 @@
+# growth_service: owned by its issue; see docs/architecture.md

@@ -1,0 +1,1 @@
+# angio-trace (foundation)

@@ -1,0 +1,37 @@
+#pragma once
+// ZeroMQ plumbing shared by the service host and the client: endpoints, security, socket set-up.
+// Loopback by default; a tcp endpoint on another interface is only used when a config names it.
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include <zmq.hpp>
+
+namespace angio::protocol {
+
+// CurveZMQ keys in Z85 text (40 characters each). A server needs its secret key; a client needs
+// the server's public key and a key pair of its own. Empty = plain (loopback, ipc).
+struct CurveKeys {
+  std::string server_public;
+  std::string server_secret;   // server side only
+  std::string client_public;   // client side only
+  std::string client_secret;   // client side only
+  bool enabled() const { return !server_public.empty() || !server_secret.empty(); }
+};
+
+struct CurveKeyPair {
+  std::string public_key;
+  std::string secret_key;
+};
+CurveKeyPair generate_curve_key_pair();  // throws when libzmq was built without CURVE
+bool curve_available();
+
+// Accepts "ipc://PATH", "tcp://HOST:PORT" and "inproc://NAME"; throws std::invalid_argument with
+// the reason otherwise.
+void check_endpoint(const std::string& endpoint);
+bool is_loopback(const std::string& endpoint);
+
+using Clock = std::chrono::steady_clock;
+double unix_now();
+
+}  // namespace angio::protocol

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package angiocosim needs and configures + builds it.
+# Idempotent: re-running only rebuilds what changed. Quiet on success, loud on failure.
+#   tools/setup.sh [BUILD_DIR] [extra cmake args...]
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$here/build}"; shift || true
+
+packages=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
+  libsuitesparse-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev nlohmann-json3-dev
+  python3 python3-matplotlib python3-numpy
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  log="$(mktemp)"
+  if ! { apt-get update -qq && apt-get install -y -qq --no-install-recommends "${missing[@]}"; } >"$log" 2>&1; then
+    cat "$log" >&2; echo "setup: apt-get failed (log above)" >&2; exit 1
+  fi
+  rm -f "$log"
+fi
+
+jobs="$(nproc 2>/dev/null || echo 2)"
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE="${ANGIO_BUILD_TYPE:-Release}" "$@" >"$build.configure.log" 2>&1 \
+  || { cat "$build.configure.log" >&2; echo "setup: cmake configure failed" >&2; exit 1; }
+cmake --build "$build" -j "$jobs" >"$build.build.log" 2>&1 \
+  || { tail -n 80 "$build.build.log" >&2; echo "setup: build failed (full log: $build.build.log)" >&2; exit 1; }
+echo "setup: built in $build" >&2
