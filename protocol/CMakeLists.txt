@@ -18,6 +18,6 @@ add_library(angio_protocol
   service_client.cpp
   trace.cpp)
 target_include_directories(angio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::geometry cppzmq Threads::Threads)
+target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::geometry cppzmq Threads::Threads PRIVATE CLI11::CLI11)
 target_compile_definitions(angio_protocol PRIVATE ANGIO_BUILD_ID="${ANGIO_BUILD_ID}")
 add_library(angio::protocol ALIAS angio_protocol)

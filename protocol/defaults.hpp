@@ -1,6 +1,8 @@
 #pragma once
 // The model's default parameters (../shared/model.md) as protocol messages: the single source of
 // the defaults. The orchestrator overlays the user's YAML on these; tests start from them.
+#include <vector>
+
 #include "protocol/envelope.hpp"
 
 namespace angio::protocol {

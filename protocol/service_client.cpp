@@ -1,1 +1,124 @@
-// under construction
+#include "protocol/service_client.hpp"
+
+#include <chrono>
+
+namespace angio::protocol {
+
+struct ServiceClient::Impl {
+  Impl(zmq::context_t& context, const ClientOptions& o) : socket(context, zmq::socket_type::dealer) {
+    check_endpoint(o.endpoint);
+    socket.set(zmq::sockopt::linger, 0);
+    if (!o.curve.server_public.empty()) {
+      socket.set(zmq::sockopt::curve_serverkey, o.curve.server_public);
+      socket.set(zmq::sockopt::curve_publickey, o.curve.client_public);
+      socket.set(zmq::sockopt::curve_secretkey, o.curve.client_secret);
+    }
+    socket.connect(o.endpoint);
+  }
+  zmq::socket_t socket;
+  std::uint64_t sequence = 0;
+  std::uint64_t last_remote_sequence = 0;
+  bool broken = false;
+  std::function<void(const WireEvent&)> observer;
+  std::function<void()> wait_hook;
+};
+
+ServiceClient::ServiceClient(zmq::context_t& context, ClientOptions options, std::string run_id)
+    : impl_(std::make_unique<Impl>(context, options)), options_(std::move(options)) {
+  run_id_ = std::move(run_id);
+}
+
+ServiceClient::~ServiceClient() = default;
+
+void ServiceClient::set_observer(std::function<void(const WireEvent&)> observer) { impl_->observer = std::move(observer); }
+void ServiceClient::set_wait_hook(std::function<void()> hook) { impl_->wait_hook = std::move(hook); }
+
+namespace {
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::uint32_t iteration,
+                                 double call_timeout_seconds) {
+  if (impl_->broken) throw std::logic_error(options_.channel + " client used after a failed call");
+  impl_->broken = true;  // cleared only on a clean return
+  const std::string where = options_.channel + " service";
+  const std::string kind = body_kind(request);
+  request.set_protocol_version(kProtocolVersion);
+  request.set_run_id(run_id_);
+  request.set_step(step);
+  last_step_ = step;
+  request.set_iteration(iteration);
+  request.set_sender(v1::ORCHESTRATOR);
+  request.set_sequence(++impl_->sequence);
+  request.mutable_timing()->set_wall_clock_unix(unix_now());
+  const std::string bytes = request.SerializeAsString();
+  const auto started = Clock::now();
+  impl_->socket.send(zmq::buffer(bytes), zmq::send_flags::none);
+  if (impl_->observer) impl_->observer({options_.channel, v1::REQUEST, &request, bytes.size(), request.timing().wall_clock_unix(), 0});
+
+  const double limit = call_timeout_seconds > 0 ? call_timeout_seconds : options_.call_timeout_seconds;
+  auto last_heard = Clock::now();
+  const auto expected = expected_reply(request.body_case());
+  for (;;) {
+    zmq::pollitem_t item{static_cast<void*>(impl_->socket), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(50));
+    if (!(item.revents & ZMQ_POLLIN)) {
+      if (impl_->wait_hook) impl_->wait_hook();
+      const double silent = seconds_since(last_heard);
+      if (silent > options_.silence_timeout_seconds)
+        throw TimeoutError(where + " stopped answering: no message for " + std::to_string(silent).substr(0, 4) +
+                           " s during step " + std::to_string(step) + " (" + kind + ")");
+      if (seconds_since(started) > limit)
+        throw TimeoutError(where + " did not finish " + kind + " of step " + std::to_string(step) + " within " +
+                           std::to_string(limit) + " s");
+      continue;
+    }
+    zmq::message_t msg;
+    (void)impl_->socket.recv(msg, zmq::recv_flags::none);
+    const double received = unix_now();
+    last_heard = Clock::now();
+    v1::Envelope reply;
+    try {
+      reply = parse_envelope(std::string_view(static_cast<const char*>(msg.data()), msg.size()));
+    } catch (const ProtocolError& e) {
+      throw ProtocolError(e.code(), where + " sent a bad reply to " + kind + ": " + e.what());
+    }
+    if (reply.sequence() <= impl_->last_remote_sequence)
+      throw ProtocolError(v1::WRONG_STEP, where + " sent sequence " + std::to_string(reply.sequence()) +
+                                              " after " + std::to_string(impl_->last_remote_sequence));
+    impl_->last_remote_sequence = reply.sequence();
+    if (reply.run_id() != run_id_ || reply.step() != step || reply.iteration() != iteration)
+      throw ProtocolError(v1::WRONG_STEP, where + " answered for run '" + reply.run_id() + "' step " +
+                                              std::to_string(reply.step()) + "." + std::to_string(reply.iteration()) +
+                                              ", expected step " + std::to_string(step) + "." + std::to_string(iteration));
+    if (reply.has_heartbeat()) continue;
+    last_wait_ = seconds_since(started);
+    last_remote_compute_ = reply.timing().compute_seconds();
+    if (impl_->observer) impl_->observer({options_.channel, v1::REPLY, &reply, msg.size(), reply.timing().wall_clock_unix(), received});
+    if (reply.has_error()) throw RemoteError(reply.error());
+    if (reply.body_case() != expected)
+      throw ProtocolError(v1::UNEXPECTED_MESSAGE, where + " answered " + kind + " with " + body_kind(reply));
+    impl_->broken = false;
+    return reply;
+  }
+}
+
+bool ServiceClient::shutdown(const std::string& reason, double timeout_seconds) {
+  try {
+    impl_->broken = false;
+    v1::Envelope e;
+    e.mutable_shutdown()->set_reason(reason);
+    const auto saved = options_.silence_timeout_seconds;
+    options_.silence_timeout_seconds = timeout_seconds;
+    auto hook = std::move(impl_->wait_hook);
+    impl_->wait_hook = nullptr;
+    // A shutdown is stamped with the step of the last call so the service's order check passes.
+    call(std::move(e), last_step_, 0, timeout_seconds);
+    options_.silence_timeout_seconds = saved;
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace angio::protocol

@@ -71,6 +71,7 @@ class ServiceClient {
   bool shutdown(const std::string& reason, double timeout_seconds = 2.0);
 
   const ClientOptions& options() const { return options_; }
+  const std::string& run_id() const { return run_id_; }
   // Seconds spent waiting for replies and in (de)serialisation in the last call.
   double last_wait_seconds() const { return last_wait_; }
   double last_remote_compute_seconds() const { return last_remote_compute_; }
@@ -79,6 +80,8 @@ class ServiceClient {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   ClientOptions options_;
+  std::string run_id_;
+  std::uint32_t last_step_ = 0;
   double last_wait_ = 0;
   double last_remote_compute_ = 0;
 };

@@ -1,1 +1,225 @@
-// under construction
+#include "protocol/service_host.hpp"
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <iostream>
+#include <mutex>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+#include <zmq_addon.hpp>
+
+namespace angio::protocol {
+namespace {
+
+// The per-connection session state the host itself checks; physics state is the handler's.
+struct Session {
+  bool initialised = false;
+  std::string run_id;
+  std::uint32_t last_step = 0;
+  std::uint32_t last_iteration = 0;
+  bool any_work = false;
+};
+
+class Host {
+ public:
+  Host(const ServiceOptions& o, const RequestHandler& h) : options_(o), handler_(h), socket_(context_, zmq::socket_type::router) {}
+
+  int run() {
+    bind();
+    for (;;) {
+      std::vector<zmq::message_t> frames;
+      if (!zmq::recv_multipart(socket_, std::back_inserter(frames))) continue;
+      if (frames.size() < 2) continue;  // not from a DEALER/REQ peer: nothing to answer to
+      const bool delimited = frames.size() >= 3 && frames[1].size() == 0;
+      route_ = {frames[0].to_string(), delimited};
+      const auto& payload = frames.back();
+      if (handle(std::string_view(static_cast<const char*>(payload.data()), payload.size()))) return 0;
+    }
+  }
+
+ private:
+  struct Route {
+    std::string identity;
+    bool delimited = false;
+  };
+
+  void bind() {
+    check_endpoint(options_.endpoint);
+    if (!options_.allow_non_loopback && !is_loopback(options_.endpoint))
+      throw std::runtime_error("refusing to bind " + options_.endpoint +
+                               ": not a loopback address (pass --allow-remote to serve other hosts)");
+    socket_.set(zmq::sockopt::linger, 0);
+    if (!options_.curve.server_secret.empty()) {
+      socket_.set(zmq::sockopt::curve_server, 1);
+      socket_.set(zmq::sockopt::curve_secretkey, options_.curve.server_secret);
+    }
+    try {
+      socket_.bind(options_.endpoint);
+    } catch (const zmq::error_t& e) {
+      throw std::runtime_error("cannot bind " + options_.endpoint + ": " + e.what());
+    }
+    if (!options_.endpoint_file.empty()) {
+      // Written whole and renamed, so a reader never sees half an address.
+      const std::string tmp = options_.endpoint_file + ".tmp";
+      std::ofstream(tmp) << socket_.get(zmq::sockopt::last_endpoint) << "\n";
+      std::filesystem::rename(tmp, options_.endpoint_file);
+    }
+  }
+
+  // Returns true when the service should stop (after Shutdown).
+  bool handle(std::string_view bytes) {
+    v1::Envelope request;
+    try {
+      request = parse_envelope(bytes);
+      check_session(request);
+    } catch (const ProtocolError& e) {
+      send_error(request, e.code(), e.what());
+      return false;
+    }
+    const bool shutdown = request.has_shutdown();
+    const auto started = Clock::now();
+    v1::Envelope reply;
+    try {
+      reply = run_handler(request);
+    } catch (const ProtocolError& e) {
+      reply = make_error(e.code(), e.what());
+    } catch (const std::exception& e) {
+      reply = make_error(v1::INTERNAL, std::string("internal error: ") + e.what());
+    }
+    if (shutdown && !reply.has_error()) reply.mutable_shutdown_reply();
+    if (shutdown && reply.has_error()) {
+      reply.Clear();  // shutting down anyway: the handler's complaint goes to stderr only
+      reply.mutable_shutdown_reply();
+    }
+    if (!reply.has_error() && reply.body_case() != expected_reply(request.body_case()))
+      reply = make_error(v1::INTERNAL, "service produced " + body_kind(reply) + " for " + body_kind(request));
+    if (!reply.has_error()) advance_session(request, reply);
+    const double compute = std::chrono::duration<double>(Clock::now() - started).count();
+    send(request, std::move(reply), compute);
+    return shutdown;
+  }
+
+  void check_session(const v1::Envelope& r) {
+    if (!is_request(r))
+      throw ProtocolError(v1::UNEXPECTED_MESSAGE, "a service does not take " + body_kind(r) + " messages");
+    if (r.has_init() || r.has_shutdown()) return;
+    if (!session_.initialised)
+      throw ProtocolError(v1::NOT_INITIALISED, body_kind(r) + " before init");
+    if (r.run_id() != session_.run_id)
+      throw ProtocolError(v1::WRONG_STEP, "run id '" + r.run_id() + "' is not this session's '" + session_.run_id + "'");
+    if (r.step() < session_.last_step)
+      throw ProtocolError(v1::WRONG_STEP, body_kind(r) + " for step " + std::to_string(r.step()) +
+                                              " after step " + std::to_string(session_.last_step));
+    const bool work = r.has_growth_step() || r.has_mechanics_solve();
+    if (work && session_.any_work && r.step() == session_.last_step && r.iteration() <= session_.last_iteration)
+      throw ProtocolError(v1::WRONG_STEP, body_kind(r) + " for step " + std::to_string(r.step()) + " iteration " +
+                                              std::to_string(r.iteration()) + " repeats or precedes iteration " +
+                                              std::to_string(session_.last_iteration));
+  }
+
+  void advance_session(const v1::Envelope& r, const v1::Envelope& reply) {
+    if (r.has_init()) {
+      session_ = Session{};  // Init starts a new run (a long-lived remote service serves many)
+      session_.initialised = true;
+      session_.run_id = r.run_id();
+    } else if (r.has_growth_step() || r.has_mechanics_solve()) {
+      session_.last_step = r.step();
+      session_.last_iteration = r.iteration();
+      session_.any_work = true;
+    } else if (r.has_restore()) {
+      session_.last_step = reply.restore_reply().step();
+      session_.last_iteration = 0;
+      session_.any_work = false;
+    }
+  }
+
+  // The handler runs on a worker thread; this thread keeps the peer informed with heartbeats.
+  v1::Envelope run_handler(const v1::Envelope& request) {
+    std::mutex m;
+    std::string activity = body_kind(request);
+    auto set_activity = [&](std::string a) { std::lock_guard<std::mutex> lock(m); activity = std::move(a); };
+    auto future = std::async(std::launch::async, [&] { return handler_(request, set_activity); });
+    const auto started = Clock::now();
+    const auto interval = std::chrono::duration<double>(options_.heartbeat_interval_seconds);
+    while (future.wait_for(interval) != std::future_status::ready) {
+      v1::Envelope hb;
+      hb.mutable_heartbeat()->set_elapsed_seconds(std::chrono::duration<double>(Clock::now() - started).count());
+      {
+        std::lock_guard<std::mutex> lock(m);
+        hb.mutable_heartbeat()->set_activity(activity);
+      }
+      send(request, std::move(hb), 0);
+    }
+    return future.get();
+  }
+
+  void send_error(const v1::Envelope& request, v1::ErrorCode code, const std::string& reason) {
+    send(request, make_error(code, reason), 0);
+  }
+
+  void send(const v1::Envelope& request, v1::Envelope reply, double compute_seconds) {
+    reply.set_protocol_version(kProtocolVersion);
+    reply.set_run_id(request.run_id());
+    reply.set_step(request.step());
+    reply.set_iteration(request.iteration());
+    reply.set_sender(options_.sender);
+    reply.set_sequence(++sequence_);
+    reply.mutable_timing()->set_compute_seconds(compute_seconds);
+    reply.mutable_timing()->set_wall_clock_unix(unix_now());
+    const std::string bytes = reply.SerializeAsString();
+    socket_.send(zmq::buffer(route_.identity), zmq::send_flags::sndmore);
+    if (route_.delimited) socket_.send(zmq::message_t(), zmq::send_flags::sndmore);
+    socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
+  }
+
+  const ServiceOptions& options_;
+  const RequestHandler& handler_;
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  Session session_;
+  Route route_;
+  std::uint64_t sequence_ = 0;
+};
+
+}  // namespace
+
+int run_service(const ServiceOptions& options, const RequestHandler& handler) {
+  Host host(options, handler);
+  return host.run();
+}
+
+ServiceOptions parse_service_command_line(int argc, char** argv, v1::Sender sender, const std::string& program) {
+  ServiceOptions o;
+  o.sender = sender;
+  CLI::App app{program + ": an angiocosim service speaking protocol v" + std::to_string(kProtocolVersion)};
+  app.add_option("--bind", o.endpoint, "endpoint to bind: ipc://PATH or tcp://HOST:PORT (PORT may be *)")
+      ->required();
+  app.add_option("--endpoint-file", o.endpoint_file, "write the bound endpoint to this file");
+  app.add_option("--heartbeat", o.heartbeat_interval_seconds, "seconds between heartbeats during a request")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--allow-remote", o.allow_non_loopback, "allow binding a non-loopback address");
+  std::string secret_file;
+  app.add_option("--curve-secret-file", secret_file,
+                 "file holding this server's CURVE secret key (Z85): encrypt and authenticate the link")
+      ->check(CLI::ExistingFile);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e));
+  }
+  if (!secret_file.empty()) {
+    std::ifstream in(secret_file);
+    in >> o.curve.server_secret;
+    if (o.curve.server_secret.size() != 40) {
+      std::cerr << program << ": " << secret_file << ": not a 40-character Z85 CURVE key\n";
+      std::exit(2);
+    }
+  }
+  return o;
+}
+
+}  // namespace angio::protocol

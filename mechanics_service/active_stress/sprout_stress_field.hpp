@@ -9,6 +9,26 @@
 // mechanics solve (they are convected afterwards), so σ_A depends on the current position x of
 // the matrix point only, and its consistent tangent needs ∂σ_A/∂x, which evaluate() returns.
 //
+// Call order: construct once per mechanics solve from the sprouts at the solve's start (the
+// constructor copies them, adds the images and builds a uniform-grid index), then evaluate() as
+// often as needed. Failure rules: the constructor throws std::invalid_argument naming the first
+// bad input (non-finite or zero direction, non-finite position, negative a/b/N/r_c, a taper or
+// far-field knob out of range, a mirror axis outside 0..2 or repeated); evaluate() throws
+// std::invalid_argument for a non-finite point (the batch call checks every point before it
+// starts). Design, accuracy and measured speed: docs/active_stress.md.
+//
+// Conventions that are decisions, not physics:
+// - r → 0: r̂ is undefined, so a source closer than kCoincidentRadius to x contributes nothing.
+// - N not an even integer: cos^N(ψ/2) = ((1+c)/2)^(N/2); where the base is 0 and N < 2 the
+//   derivative is infinite, we return 0 there (a set of measure zero).
+// - cutoff: the radial factor is multiplied by a C¹ taper T(‖r‖) that falls from 1 at
+//   r_c(1 − cutoff_taper) to 0 at r_c (cubic smoothstep); cutoff_taper = 0 is a hard cut.
+// - far field: cells of the index whose centre is farther than far_field_opening·h from x are
+//   replaced by one cell aggregate (centroid, direction moments, position covariance); cells in
+//   the next shell of width h are blended smoothly (C¹ in x) between exact and aggregate. Only
+//   for an even integer N ≤ 8 (cos^N(ψ/2) is then a polynomial in v̂); otherwise every cell is
+//   summed exactly and far_field_active() is false.
+//
 // Pure computation: no sockets, no global state. Thread-safe for concurrent evaluate() calls.
 #include <array>
 #include <cstdint>
@@ -38,12 +58,17 @@ struct SproutStressParameters {
   double angular_exponent = 2.0;  // N
   double cutoff_radius = 0.0;     // µm; 0 = sum every pair
   std::vector<MirrorPlane> mirror_planes;  // up to 3; images = all 2^k − 1 reflections
+  // Speed/accuracy knobs (added after the physical ones so positional initialisers still work).
+  double cutoff_taper = 0.1;      // share of r_c over which the C¹ taper runs, [0, 1); 0 = hard cut
+  bool far_field = false;         // aggregate far cells (even integer N ≤ 8 only)
+  double far_field_opening = 4.0; // exact within this many cell sizes of a cell centre, ≥ 1.5
+  double cell_size = 0.0;         // µm, index cell edge h; 0 = automatic (1/b, enlarged if huge)
 };
 
 struct StressSample {
   Mat3 stress = Mat3::Zero();                  // σ_A(x) without S(t) s_ρ
   std::array<Mat3, 3> gradient{Mat3::Zero(), Mat3::Zero(), Mat3::Zero()};  // ∂σ/∂x_k
-  std::uint64_t pairs = 0;                     // source points summed
+  std::uint64_t pairs = 0;  // kernel evaluations: sources summed exactly + far cell aggregates
 };
 
 class SproutStressField {
@@ -59,6 +84,11 @@ class SproutStressField {
                 std::vector<StressSample>& out) const;
 
   std::size_t source_count() const;  // sprouts × (1 + images)
+  double cell_size() const;           // the index cell edge actually used, µm
+  bool far_field_active() const;      // far_field requested and applicable to N
+
+  // Below this distance a source contributes 0 (r̂ undefined), µm.
+  static constexpr double kCoincidentRadius = 1e-9;
 
  private:
   struct Impl;

@@ -1,0 +1,44 @@
+#include "mechanics_service/materials/maxwell_viscoelastic.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace angio::mechanics {
+
+MaxwellViscoelastic::MaxwellViscoelastic(const ViscoelasticParameters& p) : p_(p) {
+  if (!p.enabled) return;
+  if (!(p.relaxation_time > 0) || !std::isfinite(p.relaxation_time))
+    throw std::invalid_argument("viscoelastic: relaxation time τ must be > 0");
+  if (!(p.g0 >= 0) || !(p.g1 >= 0) || !(p.g0 + p.g1 > 0))
+    throw std::invalid_argument("viscoelastic: g0, g1 must be >= 0 and not both 0");
+}
+
+double MaxwellViscoelastic::increment_factor(double dt) const {
+  if (!(dt > 0)) throw std::invalid_argument("viscoelastic: solve time step Δt must be > 0");
+  const double x = dt / p_.relaxation_time;
+  // expm1 keeps γ accurate for Δt ≪ τ, where 1 − e^(−x) cancels.
+  return -std::expm1(-x) / x;
+}
+
+MaterialPoint MaxwellViscoelastic::response(const MaterialPoint& e, const Vec6& se_prev,
+                                            const ViscoelasticHistory& hist, double dt,
+                                            bool with_tangent) const {
+  if (!p_.enabled) return e;
+  const double gamma = increment_factor(dt);
+  const double decay = std::exp(-dt / p_.relaxation_time);
+  MaterialPoint out;
+  const Vec6 h = decay * hist.h + gamma * (e.stress - se_prev);  // Eq. (19)
+  out.stress = p_.g0 * e.stress + p_.g1 * h;                    // Eq. (20)
+  if (with_tangent) out.tangent = (p_.g0 + p_.g1 * gamma) * e.tangent;
+  return out;
+}
+
+ViscoelasticHistory MaxwellViscoelastic::advance(const Vec6& se, const Vec6& se_prev,
+                                                 const ViscoelasticHistory& hist, double dt) const {
+  if (!p_.enabled) return hist;
+  ViscoelasticHistory next;
+  next.h = std::exp(-dt / p_.relaxation_time) * hist.h + increment_factor(dt) * (se - se_prev);
+  return next;
+}
+
+}  // namespace angio::mechanics

@@ -1,0 +1,810 @@
+#include "orchestrator/config/run_config.hpp"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "protocol/defaults.hpp"
+
+namespace angio::orchestrator {
+namespace {
+
+namespace fs = std::filesystem;
+namespace pb = google::protobuf;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A closed or open interval a number must lie in.
+struct Range {
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_open = false;
+  bool hi_open = false;
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string describe() const {
+    std::ostringstream s;
+    s.precision(6);
+    if (hi == kInf) {
+      s << "must be " << (lo_open ? "> " : ">= ") << lo;
+    } else if (lo == -kInf) {
+      s << "must be " << (hi_open ? "< " : "<= ") << hi;
+    } else {
+      s << "must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+    }
+    return s.str();
+  }
+};
+const Range kPositive{0, kInf, true, false};
+const Range kNonNegative{0, kInf, false, false};
+const Range kFraction{0, 1, false, false};
+
+// Constraints on the protocol fields, by YAML path. Unlisted doubles must only be finite.
+const std::map<std::string, Range>& field_ranges() {
+  static const std::map<std::string, Range> ranges{
+      {"density_scale.c2", kNonNegative},
+      {"density_scale.reference_density", kPositive},
+      {"growth.initial_density", kPositive},
+      {"growth.seeding_density_per_ml", kPositive},
+      {"growth.fragment_length", kPositive},
+      {"growth.growth_curve.width", kPositive},
+      {"growth.length_scale", kNonNegative},
+      {"growth.fibril_weight", kNonNegative},
+      {"growth.parent_weight", kNonNegative},
+      {"growth.branch_rate", kNonNegative},
+      {"growth.initial_branch_probability", kFraction},
+      {"growth.anastomosis_distance", kNonNegative},
+      {"growth.vessel_radius", kPositive},
+      {"growth.alignment_bin_width_deg", Range{0, 90, true, false}},
+      {"mechanics.matrix.youngs_modulus", kPositive},
+      {"mechanics.matrix.poisson_ratio", Range{-1, 0.5, true, true}},
+      {"mechanics.vessel.youngs_modulus", kPositive},
+      {"mechanics.vessel.poisson_ratio", Range{-1, 0.5, true, true}},
+      {"mechanics.fibres.modulus", kNonNegative},
+      {"mechanics.fibres.exponent", Range{2, kInf, false, false}},
+      {"mechanics.fibres.quadrature_points", Range{1, kInf, false, false}},
+      {"mechanics.viscoelastic.relaxation_time", kPositive},
+      {"mechanics.viscoelastic.g0", kNonNegative},
+      {"mechanics.viscoelastic.g1", kNonNegative},
+      {"mechanics.viscoelastic.solve_time_step", kPositive},
+      {"mechanics.active_stress.magnitude", kNonNegative},
+      {"mechanics.active_stress.decay", kPositive},
+      {"mechanics.active_stress.angular_exponent", kNonNegative},
+      {"mechanics.active_stress.cutoff_radius", kNonNegative},
+      {"mechanics.solver.max_newton_iterations", Range{1, kInf, false, false}},
+      {"mechanics.solver.residual_tolerance", kPositive},
+      {"mechanics.solver.displacement_tolerance", kPositive},
+      {"mechanics.solver.energy_tolerance", kPositive},
+      {"mechanics.solves_per_step", Range{1, kInf, false, false}},
+  };
+  return ranges;
+}
+
+// Repeated fields with a fixed length.
+const std::map<std::string, int>& field_lengths() {
+  static const std::map<std::string, int> lengths{
+      {"growth.alignment_region", 6},
+      {"mechanics.active_stress.ramp", 4},
+  };
+  return lengths;
+}
+
+// Fields the user does not write: the orchestrator fills them (config_yaml) or they come from
+// the one shared key (density_scale).
+const std::set<std::string>& hidden_fields() {
+  static const std::set<std::string> hidden{"growth.config_yaml", "growth.density_scale",
+                                            "mechanics.config_yaml",
+                                            "mechanics.active_stress.density_scale"};
+  return hidden;
+}
+
+std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
+  return out;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string format_double(double v) {
+  char buffer[64];
+  auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  std::string s(buffer, result.ptr);
+  // Keep it a float to a YAML reader (1 -> 1.0) so the type is visible in the resolved file.
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+// Reads the YAML tree into typed values, remembering every problem with its location.
+class Reader {
+ public:
+  Reader(std::string file, std::set<std::string> overridden)
+      : file_(std::move(file)), overridden_(std::move(overridden)) {}
+
+  // Where `path` was written: its --set origin, or file:line:column of `node`.
+  std::string where(const std::string& path, const YAML::Node& node) const {
+    for (const auto& o : overridden_) {
+      if (path == o || path.rfind(o + ".", 0) == 0 || o.rfind(path + ".", 0) == 0)
+        return "--set:" + path;
+    }
+    if (!node.IsDefined()) return file_ + ": " + path;
+    const YAML::Mark m = node.Mark();
+    if (m.is_null()) return file_ + ": " + path;
+    return file_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " +
+           path;
+  }
+  void fail(const std::string& path, const YAML::Node& node, const std::string& reason) {
+    problems_.push_back(where(path, node) + ": " + reason);
+  }
+  const std::vector<std::string>& problems() const { return problems_; }
+
+  // Rejects keys of a map that are not in `allowed`; returns false when `node` is no map.
+  bool check_keys(const YAML::Node& node, const std::string& path,
+                  const std::vector<std::string>& allowed) {
+    if (!node.IsMap()) {
+      fail(path, node, "must be a section (a map of keys)");
+      return false;
+    }
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+        fail(child(path, key), it->first, "unknown key; allowed: " + join(allowed));
+    }
+    return true;
+  }
+
+  static std::string child(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+  std::optional<double> number(const YAML::Node& node, const std::string& path,
+                               const Range& range = {}) {
+    double v = 0;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, v) || node.Tag() == "!") {
+      fail(path, node, "must be a number (got " + describe(node) + ")");
+      return std::nullopt;
+    }
+    if (!std::isfinite(v)) {
+      fail(path, node, "must be finite");
+      return std::nullopt;
+    }
+    if (!range.contains(v)) {
+      fail(path, node, range.describe() + " (got " + node.Scalar() + ")");
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  std::optional<std::uint64_t> integer(const YAML::Node& node, const std::string& path,
+                                       const Range& range, std::uint64_t max) {
+    const std::string s = node.IsScalar() ? node.Scalar() : std::string();
+    std::uint64_t v = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (!node.IsScalar() || s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+      fail(path, node, "must be a non-negative integer (got " + describe(node) + ")");
+      return std::nullopt;
+    }
+    if (v > max || !range.contains(static_cast<double>(v))) {
+      Range shown = range;
+      shown.hi = std::min(range.hi, static_cast<double>(max));
+      fail(path, node, shown.describe() + " (got " + s + ")");
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  std::optional<bool> boolean(const YAML::Node& node, const std::string& path) {
+    bool v = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, v)) {
+      fail(path, node, "must be true or false (got " + describe(node) + ")");
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  std::optional<std::string> text(const YAML::Node& node, const std::string& path) {
+    if (!node.IsScalar()) {
+      fail(path, node, "must be a string (got " + describe(node) + ")");
+      return std::nullopt;
+    }
+    return node.Scalar();
+  }
+
+  std::optional<std::vector<double>> numbers(const YAML::Node& node, const std::string& path,
+                                             int length, const Range& range = {}) {
+    if (!node.IsSequence() || (length >= 0 && static_cast<int>(node.size()) != length)) {
+      fail(path, node,
+           length >= 0 ? "must be a list of " + std::to_string(length) + " numbers"
+                       : "must be a list of numbers");
+      return std::nullopt;
+    }
+    std::vector<double> out;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      auto v = number(node[i], path + "[" + std::to_string(i) + "]", range);
+      if (!v) return std::nullopt;
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+  static std::string describe(const YAML::Node& node) {
+    if (node.IsScalar()) return "'" + node.Scalar() + "'";
+    if (node.IsSequence()) return "a list";
+    if (node.IsMap()) return "a section";
+    return "nothing";
+  }
+
+  // Overlays a YAML map on a protocol message, field by field, by reflection: YAML keys are the
+  // proto field names, so the schema has one definition (messages.proto).
+  void read_message(const YAML::Node& node, const std::string& path, pb::Message* message,
+                    const std::vector<std::string>& extra_keys = {}) {
+    const pb::Descriptor* d = message->GetDescriptor();
+    std::vector<std::string> allowed;
+    for (int i = 0; i < d->field_count(); ++i) {
+      const std::string name = d->field(i)->name();
+      if (!hidden_fields().count(child(path, name))) allowed.push_back(name);
+    }
+    allowed.insert(allowed.end(), extra_keys.begin(), extra_keys.end());
+    if (!check_keys(node, path, allowed)) return;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      const pb::FieldDescriptor* f = d->FindFieldByName(key);
+      if (f == nullptr || hidden_fields().count(child(path, key))) continue;
+      read_field(it->second, child(path, key), message, f);
+    }
+  }
+
+ private:
+  void read_field(const YAML::Node& node, const std::string& path, pb::Message* message,
+                  const pb::FieldDescriptor* f) {
+    const pb::Reflection* r = message->GetReflection();
+    const auto range_it = field_ranges().find(path);
+    const Range range = range_it == field_ranges().end() ? Range{} : range_it->second;
+    if (f->is_repeated()) {
+      if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_DOUBLE) {
+        fail(path, node, "cannot be set from a config");
+        return;
+      }
+      const auto len_it = field_lengths().find(path);
+      auto values = numbers(node, path, len_it == field_lengths().end() ? -1 : len_it->second);
+      if (!values) return;
+      r->ClearField(message, f);
+      for (double v : *values) r->AddDouble(message, f, v);
+      return;
+    }
+    switch (f->cpp_type()) {
+      case pb::FieldDescriptor::CPPTYPE_DOUBLE:
+        if (auto v = number(node, path, range)) r->SetDouble(message, f, *v);
+        break;
+      case pb::FieldDescriptor::CPPTYPE_UINT32:
+        if (auto v = integer(node, path, range, std::numeric_limits<std::uint32_t>::max()))
+          r->SetUInt32(message, f, static_cast<std::uint32_t>(*v));
+        break;
+      case pb::FieldDescriptor::CPPTYPE_UINT64:
+        if (auto v = integer(node, path, range, std::numeric_limits<std::uint64_t>::max()))
+          r->SetUInt64(message, f, *v);
+        break;
+      case pb::FieldDescriptor::CPPTYPE_BOOL:
+        if (auto v = boolean(node, path)) r->SetBool(message, f, *v);
+        break;
+      case pb::FieldDescriptor::CPPTYPE_STRING:
+        if (auto v = text(node, path)) {
+          if (v->empty()) fail(path, node, "must not be empty");
+          else r->SetString(message, f, *v);
+        }
+        break;
+      case pb::FieldDescriptor::CPPTYPE_ENUM:
+        read_enum(node, path, message, f);
+        break;
+      case pb::FieldDescriptor::CPPTYPE_MESSAGE:
+        read_message(node, path, r->MutableMessage(message, f));
+        break;
+      default:
+        fail(path, node, "cannot be set from a config");
+    }
+  }
+
+  void read_enum(const YAML::Node& node, const std::string& path, pb::Message* message,
+                 const pb::FieldDescriptor* f) {
+    auto v = text(node, path);
+    if (!v) return;
+    std::vector<std::string> names;
+    const pb::EnumDescriptor* e = f->enum_type();
+    for (int i = 0; i < e->value_count(); ++i) {
+      const std::string name = lower(e->value(i)->name());
+      if (name.find("unspecified") != std::string::npos) continue;
+      if (name == lower(*v)) {
+        message->GetReflection()->SetEnumValue(message, f, e->value(i)->number());
+        return;
+      }
+      names.push_back(name);
+    }
+    fail(path, node, "unknown value '" + *v + "'; allowed: " + join(names));
+  }
+
+  std::string file_;
+  std::set<std::string> overridden_;
+  std::vector<std::string> problems_;
+};
+
+// --- overrides -------------------------------------------------------------------------------
+
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::stringstream s(path);
+  std::string part;
+  while (std::getline(s, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+// Applies "a.b.c=value" to the tree; the value is parsed as YAML (so lists and numbers work).
+void apply_override(YAML::Node& root, const std::string& text, std::set<std::string>& paths,
+                    std::vector<std::string>& problems) {
+  const auto eq = text.find('=');
+  const std::string key = text.substr(0, eq);
+  if (eq == std::string::npos || key.empty()) {
+    problems.push_back("--set:" + text + ": expected key.path=value");
+    return;
+  }
+  const auto parts = split_path(key);
+  for (const auto& p : parts) {
+    if (p.empty()) {
+      problems.push_back("--set:" + key + ": empty key in the path");
+      return;
+    }
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    problems.push_back("--set:" + key + ": value is not valid YAML (" + e.msg + ")");
+    return;
+  }
+  if (!value.IsDefined() || value.IsNull()) {
+    problems.push_back("--set:" + key + ": missing value");
+    return;
+  }
+  YAML::Node node = root;
+  std::string walked;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    walked = walked.empty() ? parts[i] : walked + "." + parts[i];
+    YAML::Node next = node[parts[i]];
+    if (!next.IsDefined() || next.IsNull()) {
+      node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next.reset(node[parts[i]]);
+    } else if (!next.IsMap()) {
+      problems.push_back("--set:" + key + ": " + walked + " is not a section");
+      return;
+    }
+    node.reset(next);
+  }
+  node[parts.back()] = value;
+  paths.insert(key);
+}
+
+// --- sections --------------------------------------------------------------------------------
+
+const YAML::Node child_of(const YAML::Node& map, const char* key) {
+  return map.IsMap() ? map[key] : YAML::Node();
+}
+
+void read_run(Reader& in, const YAML::Node& node, RunSection& run, const std::string& config_path) {
+  if (!node.IsDefined()) return;
+  if (!in.check_keys(node, "run",
+                     {"output_dir", "seed", "end_time", "time_steps", "dt", "output_interval",
+                      "checkpoint_interval"}))
+    return;
+  if (auto n = node["output_dir"]) {
+    if (auto v = in.text(n, "run.output_dir")) {
+      if (v->empty()) in.fail("run.output_dir", n, "must not be empty");
+      run.output_dir = *v;
+    }
+  }
+  if (auto n = node["seed"])
+    if (auto v = in.integer(n, "run.seed", {}, std::numeric_limits<std::uint64_t>::max()))
+      run.seed = *v;
+  if (auto n = node["end_time"])
+    if (auto v = in.number(n, "run.end_time", kPositive)) run.end_time = *v;
+  if (auto n = node["time_steps"]) {
+    if (auto v = in.text(n, "run.time_steps")) {
+      if (*v != "published" && *v != "fixed")
+        in.fail("run.time_steps", n, "unknown value '" + *v + "'; allowed: published, fixed");
+      else
+        run.time_steps = *v;
+    }
+  }
+  if (auto n = node["dt"])
+    if (auto v = in.number(n, "run.dt", kPositive)) run.dt = *v;
+  if (auto n = node["output_interval"])
+    if (auto v = in.integer(n, "run.output_interval", {1, kInf}, 1u << 30)) run.output_interval = *v;
+  if (auto n = node["checkpoint_interval"])
+    if (auto v = in.integer(n, "run.checkpoint_interval", {}, 1u << 30))
+      run.checkpoint_interval = *v;
+  (void)config_path;
+}
+
+const std::vector<std::string> kFaceNames{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
+
+void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain) {
+  domain.faces = boundary_preset(domain.boundary);
+  if (!node.IsDefined()) return;
+  if (!in.check_keys(node, "domain", {"size", "divisions", "boundary"})) return;
+  if (auto n = node["size"])
+    if (auto v = in.numbers(n, "domain.size", 3, kPositive))
+      for (int i = 0; i < 3; ++i) domain.size[i] = (*v)[i];
+  if (auto n = node["divisions"]) {
+    if (!n.IsSequence() || n.size() != 3) {
+      in.fail("domain.divisions", n, "must be a list of 3 integers");
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        if (auto v = in.integer(n[i], "domain.divisions[" + std::to_string(i) + "]", {1, kInf}, 4096))
+          domain.divisions[i] = static_cast<int>(*v);
+      }
+    }
+  }
+  const YAML::Node b = node["boundary"];
+  if (!b) return;
+  if (b.IsScalar()) {
+    const std::string name = b.Scalar();
+    try {
+      domain.faces = boundary_preset(name);
+      domain.boundary = name;
+    } catch (const std::invalid_argument&) {
+      in.fail("domain.boundary", b,
+              "unknown preset '" + name + "'; allowed: LAC, SAC, UNC, or a map face: kind");
+    }
+    return;
+  }
+  if (!in.check_keys(b, "domain.boundary", kFaceNames)) return;
+  domain.boundary = "explicit";
+  for (const auto& face : kFaceNames) domain.faces[face] = v1::FREE;
+  for (auto it = b.begin(); it != b.end(); ++it) {
+    const std::string face = it->first.Scalar();
+    if (std::find(kFaceNames.begin(), kFaceNames.end(), face) == kFaceNames.end()) continue;
+    const std::string path = "domain.boundary." + face;
+    auto kind = in.text(it->second, path);
+    if (!kind) continue;
+    const std::string k = lower(*kind);
+    if (k == "free") domain.faces[face] = v1::FREE;
+    else if (k == "symmetry") domain.faces[face] = v1::SYMMETRY;
+    else if (k == "fixed") domain.faces[face] = v1::FIXED;
+    else in.fail(path, it->second, "unknown kind '" + *kind + "'; allowed: free, symmetry, fixed");
+  }
+}
+
+bool is_executable(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
+}
+
+// Finds the program of a spawn command: a bare name next to angio-run first, then on PATH; a
+// path with a slash relative to the config file's folder.
+std::optional<std::string> resolve_program(const std::string& name, const std::string& program_dir,
+                                           const std::string& config_path) {
+  if (name.find('/') != std::string::npos) {
+    fs::path p(name);
+    if (p.is_relative()) p = fs::absolute(fs::path(config_path).parent_path()) / p;
+    if (is_executable(p)) return fs::weakly_canonical(p).string();
+    return std::nullopt;
+  }
+  if (!program_dir.empty() && is_executable(fs::path(program_dir) / name))
+    return (fs::path(program_dir) / name).string();
+  const char* path_env = std::getenv("PATH");
+  std::stringstream dirs(path_env ? path_env : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (!dir.empty() && is_executable(fs::path(dir) / name)) return (fs::path(dir) / name).string();
+  }
+  return std::nullopt;
+}
+
+void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
+                 const std::string& default_program, LaunchConfig& launch,
+                 const LoadOptions& options, const std::string& config_path) {
+  YAML::Node command_node;
+  if (node.IsDefined() &&
+      in.check_keys(node, path,
+                    {"command", "endpoint", "bind", "silence_timeout", "call_timeout",
+                     "start_timeout", "heartbeat_interval"})) {
+    if (auto n = node["endpoint"]) {
+      if (auto v = in.text(n, path + ".endpoint")) {
+        try {
+          protocol::check_endpoint(*v);
+          launch.endpoint = *v;
+        } catch (const std::exception& e) {
+          in.fail(path + ".endpoint", n, e.what());
+        }
+      }
+    }
+    if (auto n = node["bind"]) {
+      if (auto v = in.text(n, path + ".bind")) {
+        try {
+          protocol::check_endpoint(*v);
+          launch.bind = *v;
+        } catch (const std::exception& e) {
+          in.fail(path + ".bind", n, e.what());
+        }
+      }
+    }
+    if ((command_node = node["command"])) {
+      if (command_node.IsScalar()) {
+        launch.command = {command_node.Scalar()};
+      } else if (command_node.IsSequence() && command_node.size() > 0) {
+        launch.command.clear();
+        for (std::size_t i = 0; i < command_node.size(); ++i) {
+          auto v = in.text(command_node[i], path + ".command[" + std::to_string(i) + "]");
+          launch.command.push_back(v.value_or(""));
+        }
+      } else {
+        in.fail(path + ".command", command_node, "must be a non-empty list of strings");
+      }
+    }
+    const std::pair<const char*, double*> times[] = {
+        {"silence_timeout", &launch.silence_timeout},
+        {"call_timeout", &launch.call_timeout},
+        {"start_timeout", &launch.start_timeout},
+        {"heartbeat_interval", &launch.heartbeat_interval}};
+    for (const auto& [key, target] : times) {
+      if (auto n = node[key])
+        if (auto v = in.number(n, path + "." + key, kPositive)) *target = *v;
+    }
+    if (launch.heartbeat_interval >= launch.silence_timeout)
+      in.fail(path + ".heartbeat_interval", node, "must be shorter than silence_timeout");
+    if (!launch.endpoint.empty() && (command_node || !launch.bind.empty())) {
+      in.fail(path + ".endpoint", node["endpoint"],
+              "connect to an endpoint or spawn a command (with bind), not both");
+      return;
+    }
+  }
+  if (launch.connect()) {
+    launch.command.clear();
+    return;
+  }
+  if (launch.command.empty()) launch.command = {default_program};
+  if (launch.command[0].empty()) return;  // already reported
+  if (auto program = resolve_program(launch.command[0], options.program_dir, config_path)) {
+    launch.command[0] = *program;
+  } else {
+    const YAML::Node where = command_node ? command_node : node;
+    in.fail(path + ".command", where,
+            "executable '" + launch.command[0] + "' not found" +
+                (launch.command[0].find('/') == std::string::npos
+                     ? " next to angio-run (" + options.program_dir + ") or on PATH"
+                     : ""));
+  }
+}
+
+void read_service(Reader& in, const YAML::Node& node, const char* name, pb::Message* section,
+                  LaunchConfig& launch, const LoadOptions& options, const std::string& path) {
+  if (node.IsDefined()) in.read_message(node, name, section, {"launch"});
+  read_launch(in, child_of(node, "launch"), std::string(name) + ".launch",
+              std::string("angio-") + name, launch, options, path);
+}
+
+// Cross-field checks that one field's range cannot express.
+void check_consistency(Reader& in, const YAML::Node& root, const RunConfig& c) {
+  const auto& region = c.growth.alignment_region();
+  if (region.size() == 6) {
+    for (int i = 0; i < 3; ++i) {
+      if (!(region[i] < region[i + 3])) {
+        in.fail("growth.alignment_region", child_of(child_of(root, "growth"), "alignment_region"),
+                "needs min < max on every axis (xmin ymin zmin xmax ymax zmax)");
+        break;
+      }
+    }
+  }
+  if (c.run.time_steps == "fixed" && c.run.dt > c.run.end_time)
+    in.fail("run.dt", child_of(child_of(root, "run"), "dt"), "must not exceed run.end_time");
+  if (c.mechanics.active_stress().ramp_size() == 4 && !(c.mechanics.active_stress().ramp(3) > 0))
+    in.fail("mechanics.active_stress.ramp",
+            child_of(child_of(child_of(root, "mechanics"), "active_stress"), "ramp"),
+            "the width r3 (4th value) must be > 0");
+}
+
+// --- emitting --------------------------------------------------------------------------------
+
+void emit_message(YAML::Emitter& out, const pb::Message& message, const std::string& path) {
+  const pb::Descriptor* d = message.GetDescriptor();
+  const pb::Reflection* r = message.GetReflection();
+  out << YAML::BeginMap;
+  for (int i = 0; i < d->field_count(); ++i) {
+    const pb::FieldDescriptor* f = d->field(i);
+    const std::string p = path + "." + f->name();
+    if (hidden_fields().count(p)) continue;
+    out << YAML::Key << f->name() << YAML::Value;
+    if (f->is_repeated()) {
+      out << YAML::Flow << YAML::BeginSeq;
+      for (int k = 0; k < r->FieldSize(message, f); ++k)
+        out << format_double(r->GetRepeatedDouble(message, f, k));
+      out << YAML::EndSeq;
+      continue;
+    }
+    switch (f->cpp_type()) {
+      case pb::FieldDescriptor::CPPTYPE_DOUBLE: out << format_double(r->GetDouble(message, f)); break;
+      case pb::FieldDescriptor::CPPTYPE_UINT32: out << r->GetUInt32(message, f); break;
+      case pb::FieldDescriptor::CPPTYPE_UINT64: out << r->GetUInt64(message, f); break;
+      case pb::FieldDescriptor::CPPTYPE_BOOL: out << r->GetBool(message, f); break;
+      case pb::FieldDescriptor::CPPTYPE_STRING:
+        out << YAML::DoubleQuoted << r->GetString(message, f);
+        break;
+      case pb::FieldDescriptor::CPPTYPE_ENUM: out << lower(r->GetEnum(message, f)->name()); break;
+      case pb::FieldDescriptor::CPPTYPE_MESSAGE: emit_message(out, r->GetMessage(message, f), p); break;
+      default: out << YAML::Null;
+    }
+  }
+}
+
+void emit_end_map(YAML::Emitter& out) { out << YAML::EndMap; }
+
+void emit_launch(YAML::Emitter& out, const LaunchConfig& l) {
+  out << YAML::Key << "launch" << YAML::Value << YAML::BeginMap;
+  if (l.connect()) {
+    out << YAML::Key << "endpoint" << YAML::Value << YAML::DoubleQuoted << l.endpoint;
+  } else {
+    out << YAML::Key << "command" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& a : l.command) out << YAML::DoubleQuoted << a;
+    out << YAML::EndSeq;
+    if (!l.bind.empty()) out << YAML::Key << "bind" << YAML::Value << YAML::DoubleQuoted << l.bind;
+    out << YAML::Key << "start_timeout" << YAML::Value << format_double(l.start_timeout);
+    out << YAML::Key << "heartbeat_interval" << YAML::Value << format_double(l.heartbeat_interval);
+  }
+  out << YAML::Key << "silence_timeout" << YAML::Value << format_double(l.silence_timeout);
+  out << YAML::Key << "call_timeout" << YAML::Value << format_double(l.call_timeout);
+  out << YAML::EndMap;
+}
+
+const char* kind_name(v1::BoundaryKind k) {
+  switch (k) {
+    case v1::FREE: return "free";
+    case v1::SYMMETRY: return "symmetry";
+    case v1::FIXED: return "fixed";
+    default: return "unspecified";
+  }
+}
+
+void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_output) {
+  out << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
+  if (with_output)
+    out << YAML::Key << "output_dir" << YAML::Value << YAML::DoubleQuoted << c.run.output_dir;
+  out << YAML::Key << "seed" << YAML::Value << c.run.seed;
+  out << YAML::Key << "end_time" << YAML::Value << format_double(c.run.end_time);
+  out << YAML::Key << "time_steps" << YAML::Value << c.run.time_steps;
+  out << YAML::Key << "dt" << YAML::Value << format_double(c.run.dt);
+  if (with_output) {
+    out << YAML::Key << "output_interval" << YAML::Value << c.run.output_interval;
+    out << YAML::Key << "checkpoint_interval" << YAML::Value << c.run.checkpoint_interval;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double s : c.domain.size) out << format_double(s);
+  out << YAML::EndSeq;
+  out << YAML::Key << "divisions" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int n : c.domain.divisions) out << n;
+  out << YAML::EndSeq;
+  out << YAML::Key << "boundary" << YAML::Value;
+  if (c.domain.boundary != "explicit") {
+    out << c.domain.boundary;
+  } else {
+    out << YAML::BeginMap;
+    for (const auto& face : kFaceNames)
+      out << YAML::Key << face << YAML::Value << kind_name(c.domain.faces.at(face));
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+}
+
+std::string emit(const RunConfig& c, bool full) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  emit_run_and_domain(out, c, full);
+  out << YAML::Key << "density_scale" << YAML::Value;
+  emit_message(out, c.density_scale, "density_scale");
+  emit_end_map(out);
+  out << YAML::Key << "growth" << YAML::Value;
+  emit_message(out, c.growth, "growth");
+  if (full) emit_launch(out, c.growth_launch);
+  emit_end_map(out);
+  out << YAML::Key << "mechanics" << YAML::Value;
+  emit_message(out, c.mechanics, "mechanics");
+  if (full) emit_launch(out, c.mechanics_launch);
+  emit_end_map(out);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::vector<std::string> problems)
+    : std::runtime_error(problems.empty() ? "invalid configuration" : problems.front()),
+      problems_(std::move(problems)) {}
+
+std::map<std::string, v1::BoundaryKind> boundary_preset(const std::string& name) {
+  std::map<std::string, v1::BoundaryKind> faces{
+      {"x_min", v1::FREE},     {"y_min", v1::FREE},     {"z_min", v1::FREE},
+      {"x_max", v1::SYMMETRY}, {"y_max", v1::SYMMETRY}, {"z_max", v1::SYMMETRY}};
+  if (name == "LAC") faces["x_min"] = v1::FIXED;
+  else if (name == "SAC") faces["y_min"] = v1::FIXED;
+  else if (name != "UNC") throw std::invalid_argument("unknown boundary preset '" + name + "'");
+  return faces;
+}
+
+std::vector<double> step_times(const RunSection& run) {
+  return run.time_steps == "fixed" ? protocol::fixed_step_times(run.dt, run.end_time)
+                                   : protocol::published_step_times(run.end_time);
+}
+
+RunConfig load_config(const std::string& path, const LoadOptions& options) {
+  std::ifstream file(path);
+  if (!file) throw ConfigError({path + ": cannot open the config file"});
+  std::stringstream text;
+  text << file.rdbuf();
+
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError({path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                       std::to_string(e.mark.column + 1) + ": (yaml): " + e.msg});
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+
+  std::vector<std::string> override_problems;
+  std::set<std::string> overridden;
+  if (root.IsMap())
+    for (const auto& o : options.overrides) apply_override(root, o, overridden, override_problems);
+  if (!override_problems.empty()) throw ConfigError(override_problems);
+
+  Reader in(path, overridden);
+  RunConfig c;
+  c.source_path = path;
+  c.density_scale = protocol::default_density_scale();
+  c.growth = protocol::default_growth_config();
+  c.mechanics = protocol::default_mechanics_config();
+  c.run.output_dir = "runs/" + fs::path(path).stem().string();
+  if (in.check_keys(root, "", {"run", "domain", "density_scale", "growth", "mechanics"})) {
+    read_run(in, root["run"], c.run, path);
+    read_domain(in, root["domain"], c.domain);
+    if (auto n = root["density_scale"]) in.read_message(n, "density_scale", &c.density_scale);
+    read_service(in, root["growth"], "growth", &c.growth, c.growth_launch, options, path);
+    read_service(in, root["mechanics"], "mechanics", &c.mechanics, c.mechanics_launch, options,
+                 path);
+    check_consistency(in, root, c);
+  }
+  if (!in.problems().empty()) throw ConfigError(in.problems());
+
+  *c.growth.mutable_density_scale() = c.density_scale;
+  *c.mechanics.mutable_active_stress()->mutable_density_scale() = c.density_scale;
+  return c;
+}
+
+std::string resolved_yaml(const RunConfig& config) { return emit(config, true); }
+std::string physics_yaml(const RunConfig& config) { return emit(config, false); }
+
+std::string make_run_id(const RunConfig& config) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  for (unsigned char ch : physics_yaml(config)) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
+  return buffer;
+}
+
+}  // namespace angio::orchestrator

@@ -1,0 +1,308 @@
+// Transport: request/reply over ZeroMQ with timeouts and heartbeats, and the checks both ends
+// make. Every test runs on private ipc endpoints (or 127.0.0.1) and stops by itself.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "protocol/service_client.hpp"
+#include "protocol/service_host.hpp"
+#include "test_service.hpp"
+
+using namespace angio::protocol;
+using angio::protocol::testing::EchoService;
+using angio::protocol::testing::private_ipc_endpoint;
+
+namespace {
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+v1::Envelope init_request() {
+  v1::Envelope e;
+  e.mutable_init()->set_seed(1);
+  return e;
+}
+
+v1::Envelope solve_request(double sleep_seconds) {
+  v1::Envelope e;
+  e.mutable_mechanics_solve()->set_time(sleep_seconds);
+  return e;
+}
+
+// A bare DEALER that sends arbitrary bytes: the misbehaving peer.
+class RawPeer {
+ public:
+  explicit RawPeer(const std::string& endpoint) : socket_(ctx_, zmq::socket_type::dealer) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.connect(endpoint);
+  }
+  v1::Envelope exchange(const std::string& bytes) {
+    socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
+    zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(5000));
+    if (!(item.revents & ZMQ_POLLIN)) throw std::runtime_error("no answer");
+    zmq::message_t m;
+    (void)socket_.recv(m);
+    return parse_envelope(m.to_string_view());
+  }
+  v1::Envelope exchange(v1::Envelope e, const std::string& run, std::uint32_t step, std::uint32_t it = 0) {
+    e.set_protocol_version(kProtocolVersion);
+    e.set_run_id(run);
+    e.set_step(step);
+    e.set_iteration(it);
+    e.set_sender(v1::ORCHESTRATOR);
+    return exchange(e.SerializeAsString());
+  }
+
+ private:
+  zmq::context_t ctx_;
+  zmq::socket_t socket_;
+};
+
+ClientOptions options(const std::string& endpoint, double silence = 2.0) {
+  ClientOptions o;
+  o.endpoint = endpoint;
+  o.channel = "mechanics";
+  o.silence_timeout_seconds = silence;
+  o.call_timeout_seconds = 30;
+  return o;
+}
+
+}  // namespace
+
+TEST(Transport, RequestReplyWithObserver) {
+  EchoService service;
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(service.endpoint()), "run-a");
+  std::vector<std::string> seen;
+  client.set_observer([&](const WireEvent& w) { seen.push_back(w.channel + ":" + body_kind(*w.envelope)); });
+  const auto r = client.call(init_request(), 0, 0);
+  EXPECT_EQ(r.init_reply().service_name(), "echo");
+  EXPECT_EQ(r.sender(), v1::MECHANICS);
+  EXPECT_EQ(r.run_id(), "run-a");
+  const auto s = client.call(solve_request(0), 1, 0);
+  EXPECT_TRUE(s.mechanics_reply().report().converged());
+  EXPECT_EQ(seen, (std::vector<std::string>{"mechanics:init", "mechanics:init_reply", "mechanics:mechanics_solve",
+                                            "mechanics:mechanics_reply"}));
+}
+
+TEST(Transport, HeartbeatsKeepALongCallAlive) {
+  EchoService service(0.05);
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(service.endpoint(), 0.4), "run-b");
+  client.call(init_request(), 0, 0);
+  const auto t0 = Clock::now();
+  const auto r = client.call(solve_request(1.2), 1, 0);  // three times the silence timeout
+  EXPECT_TRUE(r.mechanics_reply().report().converged());
+  EXPECT_GE(since(t0), 1.2);
+  EXPECT_GE(client.last_remote_compute_seconds(), 1.2);
+}
+
+TEST(Transport, SilenceTimeoutFiresWithinItsBound) {
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(private_ipc_endpoint("nobody"), 0.3), "run-c");  // nothing listens
+  const auto t0 = Clock::now();
+  try {
+    client.call(init_request(), 0, 0);
+    FAIL() << "no timeout";
+  } catch (const TimeoutError& e) {
+    const double t = since(t0);
+    EXPECT_GE(t, 0.3);
+    EXPECT_LT(t, 0.3 + 1.0) << "the bound is the timeout plus one poll period, with slack for a loaded machine";
+    EXPECT_NE(std::string(e.what()).find("stopped answering"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Transport, CallTimeoutBoundsAHeartbeatingCall) {
+  EchoService service(0.05);
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(service.endpoint(), 1.0), "run-d");
+  client.call(init_request(), 0, 0);
+  const auto t0 = Clock::now();
+  EXPECT_THROW(client.call(solve_request(2.0), 1, 0, 0.5), TimeoutError);
+  EXPECT_LT(since(t0), 0.5 + 1.0);
+}
+
+TEST(Transport, WaitHookCanAbortAWait) {
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(private_ipc_endpoint("nobody"), 10), "run-e");
+  client.set_wait_hook([] { throw std::runtime_error("child exited"); });
+  EXPECT_THROW(client.call(init_request(), 0, 0), std::runtime_error);
+}
+
+TEST(ServiceHost, RejectsBadInputWithReasonsAndKeepsServing) {
+  EchoService service;
+  RawPeer peer(service.endpoint());
+  auto expect_error = [](const v1::Envelope& r, v1::ErrorCode code, const std::string& part) {
+    ASSERT_TRUE(r.has_error()) << body_kind(r);
+    EXPECT_EQ(r.error().code(), code) << r.error().reason();
+    EXPECT_NE(r.error().reason().find(part), std::string::npos) << r.error().reason();
+  };
+  expect_error(peer.exchange(std::string("\xff\xfe garbage", 10)), v1::MALFORMED, "not a v1 Envelope");
+  v1::Envelope future = init_request();
+  future.set_protocol_version(7);
+  expect_error(peer.exchange(future.SerializeAsString()), v1::VERSION_MISMATCH, "version 7");
+  expect_error(peer.exchange(solve_request(0), "r", 1), v1::NOT_INITIALISED, "before init");
+  v1::Envelope reply_kind;
+  reply_kind.mutable_growth_reply();
+  expect_error(peer.exchange(reply_kind, "r", 1), v1::UNEXPECTED_MESSAGE, "growth_reply");
+
+  ASSERT_TRUE(peer.exchange(init_request(), "r", 0).has_init_reply());
+  expect_error(peer.exchange(solve_request(0), "other", 1), v1::WRONG_STEP, "run id");
+  ASSERT_TRUE(peer.exchange(solve_request(0), "r", 2).has_mechanics_reply());
+  expect_error(peer.exchange(solve_request(0), "r", 1), v1::WRONG_STEP, "after step 2");
+  expect_error(peer.exchange(solve_request(0), "r", 2), v1::WRONG_STEP, "repeats");
+  ASSERT_TRUE(peer.exchange(solve_request(0), "r", 2, 1).has_mechanics_reply());
+  ASSERT_TRUE(peer.exchange(solve_request(0), "r", 3).has_mechanics_reply());
+}
+
+TEST(ServiceHost, HandlerErrorsBecomeErrorReplies) {
+  ServiceOptions o;
+  o.endpoint = private_ipc_endpoint("failing");
+  o.sender = v1::GROWTH;
+  std::thread t([&] {
+    run_service(o, [](const v1::Envelope& r, const std::function<void(std::string)>&) -> v1::Envelope {
+      if (r.has_growth_step()) throw ProtocolError(v1::INVALID_ARGUMENT, "growth.phi: 3 values for 4 elements");
+      if (r.has_mechanics_solve()) throw std::runtime_error("boom");
+      return angio::protocol::testing::echo_reply(r);
+    });
+  });
+  zmq::context_t ctx;
+  {
+    ServiceClient client(ctx, options(o.endpoint), "run-f");
+    client.call(init_request(), 0, 0);
+    v1::Envelope g;
+    g.mutable_growth_step();
+    try {
+      client.call(g, 1, 0);
+      FAIL();
+    } catch (const RemoteError& e) {
+      EXPECT_EQ(e.error().code(), v1::INVALID_ARGUMENT);
+      EXPECT_EQ(e.error().reason(), "growth.phi: 3 values for 4 elements");
+    }
+    EXPECT_TRUE(client.shutdown("done"));
+  }
+  t.join();
+}
+
+namespace {
+// A server that answers every request with a chosen, wrong reply.
+void rogue_server(const std::string& endpoint, std::function<std::string(const v1::Envelope&)> answer) {
+  zmq::context_t ctx;
+  zmq::socket_t s(ctx, zmq::socket_type::router);
+  s.set(zmq::sockopt::linger, 0);
+  s.bind(endpoint);
+  std::vector<zmq::message_t> frames;
+  zmq::pollitem_t item{static_cast<void*>(s), 0, ZMQ_POLLIN, 0};
+  zmq::poll(&item, 1, std::chrono::milliseconds(5000));
+  if (!(item.revents & ZMQ_POLLIN)) return;
+  zmq::message_t id, payload;
+  (void)s.recv(id);
+  (void)s.recv(payload);
+  const auto request = parse_envelope(payload.to_string_view());
+  s.send(id, zmq::send_flags::sndmore);
+  s.send(zmq::buffer(answer(request)), zmq::send_flags::none);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+}
+
+v1::ErrorCode client_error_against(std::function<std::string(const v1::Envelope&)> answer, std::string& reason) {
+  const auto endpoint = private_ipc_endpoint("rogue");
+  std::thread t(rogue_server, endpoint, answer);
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(endpoint, 3.0), "run-g");
+  v1::ErrorCode code = v1::ERROR_CODE_UNSPECIFIED;
+  try {
+    client.call(solve_request(0), 4, 0);
+  } catch (const ProtocolError& e) {
+    code = e.code();
+    reason = e.what();
+  }
+  t.join();
+  return code;
+}
+
+std::string reply_to(const v1::Envelope& r, std::uint32_t step, bool right_kind) {
+  v1::Envelope e;
+  e.set_protocol_version(kProtocolVersion);
+  e.set_run_id(r.run_id());
+  e.set_step(step);
+  e.set_sequence(1);
+  if (right_kind) e.mutable_mechanics_reply(); else e.mutable_growth_reply();
+  return e.SerializeAsString();
+}
+}  // namespace
+
+TEST(ServiceClient, RejectsAReplyForTheWrongStep) {
+  std::string reason;
+  EXPECT_EQ(client_error_against([](const v1::Envelope& r) { return reply_to(r, r.step() + 1, true); }, reason),
+            v1::WRONG_STEP);
+  EXPECT_NE(reason.find("expected step 4"), std::string::npos) << reason;
+}
+
+TEST(ServiceClient, RejectsTheWrongReplyKindAndGarbage) {
+  std::string reason;
+  EXPECT_EQ(client_error_against([](const v1::Envelope& r) { return reply_to(r, r.step(), false); }, reason),
+            v1::UNEXPECTED_MESSAGE);
+  EXPECT_NE(reason.find("growth_reply"), std::string::npos) << reason;
+  EXPECT_EQ(client_error_against([](const v1::Envelope&) { return std::string("\x08\x01\x12", 3); }, reason),
+            v1::MALFORMED);
+}
+
+TEST(Transport, TcpLoopbackWithEndpointFile) {
+  ServiceOptions o;
+  o.endpoint = "tcp://127.0.0.1:*";
+  o.sender = v1::GROWTH;
+  o.endpoint_file = (std::filesystem::temp_directory_path() / ("angio-ep-" + std::to_string(::getpid()))).string();
+  std::filesystem::remove(o.endpoint_file);
+  std::thread t([&] {
+    run_service(o, [](const v1::Envelope& r, const std::function<void(std::string)>&) { return angio::protocol::testing::echo_reply(r); });
+  });
+  std::string endpoint;
+  for (int i = 0; i < 200 && endpoint.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::ifstream(o.endpoint_file) >> endpoint;
+  }
+  ASSERT_EQ(endpoint.rfind("tcp://127.0.0.1:", 0), 0u) << endpoint;
+  zmq::context_t ctx;
+  ServiceClient client(ctx, options(endpoint), "run-h");
+  EXPECT_TRUE(client.call(init_request(), 0, 0).has_init_reply());
+  EXPECT_TRUE(client.shutdown("done"));
+  t.join();
+  std::filesystem::remove(o.endpoint_file);
+}
+
+TEST(Transport, RefusesNonLoopbackBindUnlessAllowed) {
+  ServiceOptions o;
+  o.endpoint = "tcp://0.0.0.0:0";
+  EXPECT_THROW(run_service(o, {}), std::runtime_error);
+  EXPECT_TRUE(is_loopback("tcp://127.0.0.1:5"));
+  EXPECT_FALSE(is_loopback("tcp://10.0.0.1:5"));
+  EXPECT_THROW(check_endpoint("http://x"), std::invalid_argument);
+}
+
+TEST(Transport, CurveEncryptedLinkAuthenticates) {
+  if (!curve_available()) GTEST_SKIP() << "libzmq built without CURVE";
+  const auto server = generate_curve_key_pair();
+  const auto client_keys = generate_curve_key_pair();
+  ServiceOptions o;
+  o.endpoint = private_ipc_endpoint("curve");
+  o.sender = v1::MECHANICS;
+  o.curve.server_secret = server.secret_key;
+  std::thread t([&] {
+    run_service(o, [](const v1::Envelope& r, const std::function<void(std::string)>&) { return angio::protocol::testing::echo_reply(r); });
+  });
+  zmq::context_t ctx;
+  {  // without keys the server never sees a request: the client times out
+    ServiceClient plain(ctx, options(o.endpoint, 0.5), "run-i");
+    EXPECT_THROW(plain.call(init_request(), 0, 0), TimeoutError);
+  }
+  ClientOptions co = options(o.endpoint);
+  co.curve.server_public = server.public_key;
+  co.curve.client_public = client_keys.public_key;
+  co.curve.client_secret = client_keys.secret_key;
+  ServiceClient secure(ctx, co, "run-i");
+  EXPECT_TRUE(secure.call(init_request(), 0, 0).has_init_reply());
+  EXPECT_TRUE(secure.shutdown("done"));
+  t.join();
+}
