@@ -83,15 +83,15 @@ v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::
     } catch (const ProtocolError& e) {
       throw ProtocolError(e.code(), where + " sent a bad reply to " + kind + ": " + e.what());
     }
-    if (reply.sequence() <= impl_->last_remote_sequence)
-      throw ProtocolError(v1::WRONG_STEP, where + " sent sequence " + std::to_string(reply.sequence()) +
-                                              " after " + std::to_string(impl_->last_remote_sequence));
-    impl_->last_remote_sequence = reply.sequence();
     if (reply.run_id() != run_id_ || reply.step() != step || reply.iteration() != iteration)
       throw ProtocolError(v1::WRONG_STEP, where + " answered for run '" + reply.run_id() + "' step " +
                                               std::to_string(reply.step()) + "." + std::to_string(reply.iteration()) +
                                               ", expected step " + std::to_string(step) + "." + std::to_string(iteration));
     if (reply.has_heartbeat()) continue;
+    if (reply.sequence() <= impl_->last_remote_sequence)
+      throw ProtocolError(v1::WRONG_STEP, where + " sent sequence " + std::to_string(reply.sequence()) +
+                                              " after " + std::to_string(impl_->last_remote_sequence));
+    impl_->last_remote_sequence = reply.sequence();
     last_wait_ = seconds_since(started);
     last_remote_compute_ = reply.timing().compute_seconds();
     if (impl_->observer) impl_->observer({options_.channel, v1::REPLY, &reply, msg.size(), reply.timing().wall_clock_unix(), received});

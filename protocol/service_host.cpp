@@ -126,6 +126,7 @@ class Host {
       session_ = Session{};  // Init starts a new run (a long-lived remote service serves many)
       session_.initialised = true;
       session_.run_id = r.run_id();
+      sequence_ = 0;  // numbering is per session, so a long-lived service gives reproducible traces
     } else if (r.has_growth_step() || r.has_mechanics_solve()) {
       session_.last_step = r.step();
       session_.last_iteration = r.iteration();
@@ -167,7 +168,8 @@ class Host {
     reply.set_step(request.step());
     reply.set_iteration(request.iteration());
     reply.set_sender(options_.sender);
-    reply.set_sequence(++sequence_);
+    // Heartbeats are liveness only: numbering them would make reply payloads depend on timing.
+    reply.set_sequence(reply.has_heartbeat() ? 0 : ++sequence_);
     reply.mutable_timing()->set_compute_seconds(compute_seconds);
     reply.mutable_timing()->set_wall_clock_unix(unix_now());
     const std::string bytes = reply.SerializeAsString();

@@ -1,1 +1,8 @@
-# angio-trace (foundation)
+# angio-trace: the trace inspection library (testable) and its command-line program.
+add_library(angio_trace_inspect trace_inspect.cpp replay.cpp)
+target_include_directories(angio_trace_inspect PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(angio_trace_inspect PUBLIC angio::protocol PRIVATE nlohmann_json::nlohmann_json)
+add_library(angio::trace_inspect ALIAS angio_trace_inspect)
+
+add_executable(angio-trace angio_trace_main.cpp)
+target_link_libraries(angio-trace PRIVATE angio::trace_inspect CLI11::CLI11)

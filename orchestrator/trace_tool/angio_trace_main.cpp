@@ -1,0 +1,145 @@
+// angio-trace: read, compare and replay angiocosim message traces.
+//   angio-trace summary TRACE
+//   angio-trace show TRACE [--step N] [--kind K] [--channel C] [--max-values M]
+//   angio-trace json TRACE [--no-bulk]
+//   angio-trace diff A B [--atol X] [--rtol Y]
+//   angio-trace replay TRACE --endpoint E [--channel mechanics] [--atol X] [--rtol Y]
+// Exit status: 0 success / no difference, 1 a difference or a failed replay, 2 bad usage or input.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <google/protobuf/text_format.h>
+
+#include "orchestrator/trace_tool/replay.hpp"
+#include "orchestrator/trace_tool/trace_inspect.hpp"
+
+namespace {
+
+using namespace angio;
+namespace v1 = ::angiocosim::v1;
+
+// Keeps the first `keep` values of every repeated scalar field, so `show` stays readable.
+void shorten(google::protobuf::Message& m, int keep) {
+  const auto* d = m.GetDescriptor();
+  const auto* r = m.GetReflection();
+  for (int k = 0; k < d->field_count(); ++k) {
+    const auto* f = d->field(k);
+    if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (f->is_repeated())
+        for (int i = 0; i < r->FieldSize(m, f); ++i) shorten(*r->MutableRepeatedMessage(&m, f, i), keep);
+      else if (r->HasField(m, f))
+        shorten(*r->MutableMessage(&m, f), keep);
+      continue;
+    }
+    if (!f->is_repeated()) continue;
+    while (r->FieldSize(m, f) > keep) r->RemoveLast(&m, f);
+  }
+}
+
+int show(const protocol::Trace& t, long step, const std::string& kind, const std::string& channel, int max_values) {
+  int shown = 0;
+  for (std::size_t i = 0; i < t.records.size(); ++i) {
+    const auto& rec = t.records[i];
+    v1::Envelope e = protocol::record_envelope(rec, true);
+    if (step >= 0 && e.step() != std::uint32_t(step)) continue;
+    if (!kind.empty() && protocol::body_kind(e) != kind) continue;
+    if (!channel.empty() && rec.channel() != channel) continue;
+    if (max_values >= 0) shorten(e, max_values);
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(e, &text);
+    std::cout << "# record " << i + 1 << ": " << rec.channel() << " " << (rec.direction() == v1::REQUEST ? "request" : "reply")
+              << ", " << rec.wire_bytes() << " bytes" << (max_values >= 0 ? " (repeated fields cut to " + std::to_string(max_values) + " values)" : "")
+              << "\n" << text << "\n";
+    ++shown;
+  }
+  if (!shown) {
+    std::cerr << "angio-trace show: no message matches\n";
+    return 1;
+  }
+  return 0;
+}
+
+void warn_incomplete(const protocol::Trace& t, const std::string& path) {
+  if (!t.complete) std::cerr << "angio-trace: " << path << ": " << t.problem << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"angio-trace: inspect, compare and replay angiocosim traces"};
+  app.require_subcommand(1);
+  std::string path, path_b, kind, channel, endpoint;
+  long step = -1;
+  int max_values = 12;
+  bool no_bulk = false;
+  trace_tool::Tolerance tol;
+
+  auto* summary = app.add_subcommand("summary", "steps, message sizes, per-step compute / wait / transfer per service");
+  summary->add_option("trace", path)->required()->check(CLI::ExistingFile);
+  auto* show_cmd = app.add_subcommand("show", "print messages as text");
+  show_cmd->add_option("trace", path)->required()->check(CLI::ExistingFile);
+  show_cmd->add_option("--step", step, "only this step");
+  show_cmd->add_option("--kind", kind, "only this body kind (init, growth_step, mechanics_reply, ...)");
+  show_cmd->add_option("--channel", channel, "only this channel (growth, mechanics)");
+  show_cmd->add_option("--max-values", max_values, "values shown per repeated field (-1 = all)");
+  auto* json = app.add_subcommand("json", "the whole trace as JSON");
+  json->add_option("trace", path)->required()->check(CLI::ExistingFile);
+  json->add_flag("--no-bulk", no_bulk, "leave out the message bodies");
+  auto* diff = app.add_subcommand("diff", "first payload difference between two traces");
+  diff->add_option("a", path)->required()->check(CLI::ExistingFile);
+  diff->add_option("b", path_b)->required()->check(CLI::ExistingFile);
+  auto* rep = app.add_subcommand("replay", "send recorded requests to a service and compare its replies");
+  rep->add_option("trace", path)->required()->check(CLI::ExistingFile);
+  rep->add_option("--endpoint", endpoint, "the service to replay against (it must be running)")->required();
+  channel = "mechanics";
+  rep->add_option("--channel", channel, "which recorded channel to replay")->capture_default_str();
+  double silence = 30;
+  rep->add_option("--silence-timeout", silence, "seconds without any message before giving up")->capture_default_str();
+  for (auto* c : {diff, rep}) {
+    c->add_option("--atol", tol.absolute, "absolute tolerance for numbers")->capture_default_str();
+    c->add_option("--rtol", tol.relative, "relative tolerance for numbers")->capture_default_str();
+  }
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const protocol::Trace t = protocol::read_trace(path);
+    warn_incomplete(t, path);
+    if (*summary) {
+      trace_tool::print_summary(t, std::cout);
+      return 0;
+    }
+    if (*show_cmd) return show(t, step, kind, channel, max_values);
+    if (*json) {
+      std::cout << trace_tool::trace_json(t, !no_bulk) << "\n";
+      return 0;
+    }
+    if (*diff) {
+      const protocol::Trace b = protocol::read_trace(path_b);
+      warn_incomplete(b, path_b);
+      const auto d = trace_tool::diff_traces(t, b, tol);
+      if (!d.first_record) {
+        std::cout << (d.identical_bytes ? "identical payloads" : "payloads agree within tolerance") << " ("
+                  << t.records.size() << " records)\n";
+        return 0;
+      }
+      std::cout << d.description << "\n";
+      return 1;
+    }
+    if (*rep) {
+      zmq::context_t ctx;
+      protocol::ClientOptions o;
+      o.endpoint = endpoint;
+      o.channel = channel;
+      o.silence_timeout_seconds = silence;
+      protocol::ServiceClient client(ctx, o, t.header.run_id());
+      const auto result = trace_tool::replay(t, channel, client, tol);
+      client.shutdown("replay finished");
+      trace_tool::print_replay(result, tol, std::cout);
+      return result.failure.empty() && trace_tool::within_tolerance(result.differences) ? 0 : 1;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "angio-trace: " << e.what() << "\n";
+    return 2;
+  }
+  return 2;
+}

@@ -1,0 +1,53 @@
+#include "orchestrator/trace_tool/replay.hpp"
+
+#include <iomanip>
+
+namespace angio::trace_tool {
+
+ReplayResult replay(const protocol::Trace& trace, const std::string& channel, protocol::ServiceClient& client,
+                    const Tolerance& tol) {
+  ReplayResult result;
+  const auto& records = trace.records;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (records[i].channel() != channel || records[i].direction() != v1::REQUEST) continue;
+    const v1::Envelope request = protocol::record_envelope(records[i]);
+    // The recorded answer is the next record on the same channel.
+    std::size_t j = i + 1;
+    while (j < records.size() && records[j].channel() != channel) ++j;
+    const bool recorded_reply = j < records.size() && records[j].direction() == v1::REPLY;
+    ++result.requests;
+    v1::Envelope reply;
+    try {
+      reply = client.call(request, request.step(), request.iteration());
+    } catch (const protocol::RemoteError& e) {
+      reply.set_step(request.step());
+      *reply.mutable_error() = e.error();
+    } catch (const std::exception& e) {
+      result.failure = "request " + std::to_string(result.requests) + " (" + protocol::body_kind(request) + ", step " +
+                       std::to_string(request.step()) + "): " + e.what();
+      return result;
+    }
+    if (!recorded_reply) continue;  // the trace ends here (cut off): nothing to compare with
+    const v1::Envelope expected = protocol::record_envelope(records[j]);
+    compare_messages(expected, reply, tol, result.differences);
+  }
+  return result;
+}
+
+void print_replay(const ReplayResult& r, const Tolerance& tol, std::ostream& out) {
+  out << "replayed " << r.requests << " requests\n";
+  if (!r.failure.empty()) out << "FAILED: " << r.failure << "\n";
+  out << std::left << std::setw(58) << "field" << std::right << std::setw(10) << "values" << std::setw(14)
+      << "max |diff|" << std::setw(14) << "max rel" << std::setw(8) << "beyond\n";
+  for (const auto& [path, d] : r.differences) {
+    if (path.find(".run_id") != std::string::npos || path == "sequence") continue;
+    out << std::left << std::setw(58) << path << std::right << std::setw(10) << d.values << std::setw(14)
+        << std::setprecision(3) << std::scientific << d.max_absolute << std::setw(14) << d.max_relative
+        << std::setw(7) << d.beyond << "\n";
+    if (!d.first_mismatch.empty()) out << "    first: " << d.first_mismatch << "\n";
+  }
+  out << std::defaultfloat << (within_tolerance(r.differences) && r.failure.empty() ? "replay matches" : "replay DIFFERS")
+      << " (atol " << tol.absolute << ", rtol " << tol.relative << ")\n";
+}
+
+}  // namespace angio::trace_tool
