@@ -29,8 +29,10 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE="${ANGIO_BUILD_TYPE:-Release}" "$@" >"$build.configure.log" 2>&1 \
-  || { cat "$build.configure.log" >&2; echo "setup: cmake configure failed" >&2; exit 1; }
-cmake --build "$build" -j "$jobs" >"$build.build.log" 2>&1 \
-  || { tail -n 80 "$build.build.log" >&2; echo "setup: build failed (full log: $build.build.log)" >&2; exit 1; }
+mkdir -p "$build"
+echo "setup: building in $build (log: $build/setup.log)" >&2
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE="${ANGIO_BUILD_TYPE:-Release}" "$@" >"$build/setup.log" 2>&1 \
+  || { cat "$build/setup.log" >&2; echo "setup: cmake configure failed" >&2; exit 1; }
+cmake --build "$build" -j "$jobs" >>"$build/setup.log" 2>&1 \
+  || { grep -E "error|Error" -A3 "$build/setup.log" | head -n 60 >&2; echo "setup: build failed (full log: $build/setup.log)" >&2; exit 1; }
 echo "setup: built in $build" >&2
