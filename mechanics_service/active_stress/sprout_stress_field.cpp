@@ -1,1 +1,821 @@
-// implementation pending
+// The sprouts' active stress field: sources (sprouts and images) in a uniform grid, an exact
+// near-field sum over contiguous runs of cells, an optional smooth cutoff and an optional far-field
+// cell aggregate. Design notes and measured accuracy/speed: docs/active_stress.md.
+#include "mechanics_service/active_stress/sprout_stress_field.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace angio::mechanics {
+namespace {
+
+// Symmetric index pairs of a 3×3 tensor: the near-field sums keep 6 components, not 9.
+constexpr int kSym[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+
+// e^x, branch free so the loops vectorise (std::exp does not without -ffast-math). Cody–Waite
+// reduction x = k ln2 + r, |r| ≤ ln2/2, degree-12 Taylor polynomial (truncation < 2e-16
+// relative), 2^k assembled in the exponent bits. x is clamped to [−708, 708]: below, e^−708 ≈
+// 3e-308 instead of a subnormal, irrelevant next to any other term of a sum; above cannot occur.
+[[gnu::always_inline]] inline double exp_clamped(double x) {
+  constexpr double kLog2e = 1.4426950408889634;
+  constexpr double kShift = 6755399441055744.0;  // 1.5·2^52: adding it rounds to an integer
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  x = x < -708.0 ? -708.0 : (x > 708.0 ? 708.0 : x);
+  const double t = x * kLog2e + kShift;
+  const double k = t - kShift;
+  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
+  double p = 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const std::uint64_t scale =
+      (std::bit_cast<std::uint64_t>(t) - std::bit_cast<std::uint64_t>(kShift) + 1023u) << 52;
+  return p * std::bit_cast<double>(scale);
+}
+
+// The radial factor a·e^(−bρ)·T(ρ) with its ρ-derivative. T is the C¹ cubic taper of the cutoff;
+// the constants are chosen so one branch-free formula covers no cutoff (inv_width = 0, taper_start
+// huge: s = 0), a hard cut (inv_width huge: s ∈ {0, 1}) and a taper.
+struct RadialLaw {
+  double a = 0, b = 0;
+  double taper_start = 1e300;
+  double inv_width = 0;
+  double cutoff = 0;  // 0 = none (only for cell pruning)
+
+  void taper(double rho, double& T, double& dT) const {
+    double s = (rho - taper_start) * inv_width;
+    s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+    T = 1.0 - s * s * (3.0 - 2.0 * s);
+    dT = -6.0 * s * (1.0 - s) * inv_width;
+  }
+};
+
+// w(c) = ((1 + c)/2)^(N/2) and dw/dc, c = v̂·r̂ = cos ψ; cos^N(ψ/2) by the half-angle identity.
+template <int M>
+struct IntegerLaw {
+  static void eval(double c, double& w, double& dw) {
+    const double base = 0.5 * (1.0 + c);
+    double lower = 1.0;  // base^(M−1)
+    for (int i = 1; i < M; ++i) lower *= base;
+    w = M == 0 ? 1.0 : lower * base;
+    dw = M == 0 ? 0.0 : 0.5 * M * lower;
+  }
+};
+
+struct PowLaw {
+  double m;
+  void eval(double c, double& w, double& dw) const {
+    double base = 0.5 * (1.0 + c);
+    base = base < 0.0 ? 0.0 : (base > 1.0 ? 1.0 : base);
+    w = std::pow(base, m);
+    dw = base > 0.0 ? 0.5 * m * w / base : 0.0;  // infinite for N < 2 at base 0: decision, 0
+  }
+};
+
+// Near-field partial sums: σ_ij = Σ f w u_i u_j, and the R-gradient ∂σ_ij/∂R_k = G_ijk + δ_ik H_j +
+// δ_jk H_i, so 6 + 18 + 3 accumulators instead of 27 + 27.
+struct NearSums {
+  double s[6] = {0, 0, 0, 0, 0, 0};
+  double g[18] = {};  // g[3·sym + k]
+  double h[3] = {0, 0, 0};
+};
+
+struct SourceArrays {
+  std::vector<double> px, py, pz, vx, vy, vz;
+};
+
+// Exact sum over sources [begin, end): the hot loop. Written as plain scalar code with one
+// accumulator per component so the compiler vectorises it; the order of the additions is fixed
+// by the binary, so a point's result does not depend on threads.
+template <bool Grad, class Law>
+[[gnu::always_inline]] inline void near_run(const SourceArrays& src, std::size_t begin, std::size_t end, const Vec3& x,
+              const RadialLaw& rad, const Law& law, NearSums& out) {
+  const double x0 = x[0], x1 = x[1], x2 = x[2];
+  const double* px = src.px.data();
+  const double* py = src.py.data();
+  const double* pz = src.pz.data();
+  const double* vx = src.vx.data();
+  const double* vy = src.vy.data();
+  const double* vz = src.vz.data();
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+  double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
+  double g30 = 0, g31 = 0, g32 = 0, g40 = 0, g41 = 0, g42 = 0, g50 = 0, g51 = 0, g52 = 0;
+  double h0 = 0, h1 = 0, h2 = 0;
+  const double a = rad.a, b = rad.b;
+  constexpr double eps = SproutStressField::kCoincidentRadius;
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
+                               g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
+  for (std::size_t j = begin; j < end; ++j) {
+    const double rx = px[j] - x0, ry = py[j] - x1, rz = pz[j] - x2;  // Eq. (7): r = x_s − x
+    const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
+    const bool live = rho > eps;
+    const double inv = live ? 1.0 / rho : 0.0;
+    const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
+    const double c = vx[j] * ux + vy[j] * uy + vz[j] * uz;
+    double w, dw;
+    law.eval(c, w, dw);
+    const double e = exp_clamped(-b * rho);
+    double T, dT;
+    rad.taper(rho, T, dT);
+    const double f = live ? a * e * T : 0.0;  // Eq. (8) radial factor with the taper
+    const double fw = f * w;
+    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz,
+                 yz = uy * uz;
+    s0 += fw * xx;
+    s1 += fw * yy;
+    s2 += fw * zz;
+    s3 += fw * xy;
+    s4 += fw * xz;
+    s5 += fw * yz;
+    if constexpr (Grad) {
+      const double fp = live ? a * e * (dT - b * T) : 0.0;  // d(a e^(−bρ) T)/dρ
+      const double cu = fp * w - 2.0 * fw * inv - f * dw * c * inv;
+      const double cv = f * dw * inv;
+      const double A0 = cu * ux + cv * vx[j], A1 = cu * uy + cv * vy[j], A2 = cu * uz + cv * vz[j];
+      g00 += xx * A0; g01 += xx * A1; g02 += xx * A2;
+      g10 += yy * A0; g11 += yy * A1; g12 += yy * A2;
+      g20 += zz * A0; g21 += zz * A1; g22 += zz * A2;
+      g30 += xy * A0; g31 += xy * A1; g32 += xy * A2;
+      g40 += xz * A0; g41 += xz * A1; g42 += xz * A2;
+      g50 += yz * A0; g51 += yz * A1; g52 += yz * A2;
+      const double B = fw * inv;
+      h0 += B * ux;
+      h1 += B * uy;
+      h2 += B * uz;
+    }
+  }
+  const double s[6] = {s0, s1, s2, s3, s4, s5};
+  for (int i = 0; i < 6; ++i) out.s[i] += s[i];
+  if constexpr (Grad) {
+    const double g[18] = {g00, g01, g02, g10, g11, g12, g20, g21, g22,
+                          g30, g31, g32, g40, g41, g42, g50, g51, g52};
+    for (int i = 0; i < 18; ++i) out.g[i] += g[i];
+    out.h[0] += h0;
+    out.h[1] += h1;
+    out.h[2] += h2;
+  }
+}
+
+// The law is a template parameter so the loop is specialised and vectorised per N. The x86-64
+// build also gets an AVX2/FMA clone chosen at load time (2× faster here); each point's sum is
+// then the same on every thread, so results stay independent of the thread count (they may
+// differ in the last bits between machines with and without AVX2).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define ANGIO_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define ANGIO_KERNEL_CLONES
+#endif
+
+template <bool Grad>
+ANGIO_KERNEL_CLONES void near_dispatch(const SourceArrays& src, std::size_t begin, std::size_t end,
+                                       const Vec3& x, const RadialLaw& rad, int integer_m,
+                                       double pow_m, NearSums& out) {
+  switch (integer_m) {
+    case 0: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<0>{}, out);
+    case 1: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<1>{}, out);
+    case 2: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<2>{}, out);
+    case 3: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<3>{}, out);
+    case 4: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<4>{}, out);
+    default: return near_run<Grad>(src, begin, end, x, rad, PowLaw{pow_m}, out);
+  }
+}
+
+// Far-field cell aggregates for a weight linear in û (N = 0 and N = 2), one array per field so
+// the far loop vectorises like the near one: W(û) = w0 + s·û (N = 2: w0 = n/2, s = Σv̂/2;
+// N = 0: w0 = n, s = 0), Ĉ the position covariance, t = tr Ĉ.
+struct LinearCells {
+  std::vector<double> cx, cy, cz, w0, sx, sy, sz, c00, c11, c22, c01, c02, c12, tr;
+  void resize(std::size_t n) {
+    for (auto* v : {&cx, &cy, &cz, &w0, &sx, &sy, &sz, &c00, &c11, &c22, &c01, &c02, &c12, &tr})
+      v->assign(n, 0.0);
+  }
+};
+
+// Cells [begin, end) by their aggregates (see far_cell below for the formula); the result goes
+// into NearSums' R-gradient form so near and far share the conversion. Empty cells have w0 =
+// s = 0 and add exact zeros.
+template <bool Grad>
+[[gnu::always_inline]] inline void far_run(const LinearCells& fc, std::size_t begin,
+                                           std::size_t end, const Vec3& x, const RadialLaw& rad,
+                                           NearSums& out) {
+  const double x0 = x[0], x1 = x[1], x2 = x[2];
+  const double a = rad.a, b = rad.b;
+  constexpr double eps = SproutStressField::kCoincidentRadius;
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+  double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
+  double g30 = 0, g31 = 0, g32 = 0, g40 = 0, g41 = 0, g42 = 0, g50 = 0, g51 = 0, g52 = 0;
+  double h0 = 0, h1 = 0, h2 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
+                               g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
+  for (std::size_t j = begin; j < end; ++j) {
+    const double rx = fc.cx[j] - x0, ry = fc.cy[j] - x1, rz = fc.cz[j] - x2;
+    const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
+    const bool live = rho > eps;
+    const double inv = live ? 1.0 / rho : 0.0;
+    const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
+    const double W = fc.w0[j] + fc.sx[j] * ux + fc.sy[j] * uy + fc.sz[j] * uz;
+    const double Cx = fc.c00[j] * ux + fc.c01[j] * uy + fc.c02[j] * uz;
+    const double Cy = fc.c01[j] * ux + fc.c11[j] * uy + fc.c12[j] * uz;
+    const double Cz = fc.c02[j] * ux + fc.c12[j] * uy + fc.c22[j] * uz;
+    const double q = ux * Cx + uy * Cy + uz * Cz;
+    const double tq = fc.tr[j] - q;
+    const double eE = exp_clamped(-b * rho + 0.5 * b * b * q - 0.5 * b * inv * tq);
+    double T, dT;
+    rad.taper(rho, T, dT);
+    const double G = live ? a * T * W * eE : 0.0;
+    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz,
+                 yz = uy * uz;
+    s0 += G * xx;
+    s1 += G * yy;
+    s2 += G * zz;
+    s3 += G * xy;
+    s4 += G * xz;
+    s5 += G * yz;
+    if constexpr (Grad) {
+      // dG/dR = a e^E [dT W û + T W dE + T P∇W/ρ], dE = −b û + (b²/2 + b/2ρ) dq + b (t−q)/(2ρ²) û,
+      // dq = 2 (Ĉû − q û)/ρ, ∇W = s. Then ∂σ_ij/∂R_k = u_i u_j (dG_k − 2G u_k/ρ) + G/ρ (δ_ik u_j + δ_jk u_i).
+      const double ae = live ? a * eE : 0.0;
+      const double kq = (b * b + b * inv) * inv;  // (b²/2 + b/2ρ)·2/ρ
+      const double su = fc.sx[j] * ux + fc.sy[j] * uy + fc.sz[j] * uz;
+      const double cu = ae * (dT * W - b * T * W + 0.5 * b * tq * inv * inv * T * W -
+                              T * W * kq * q - T * su * inv) -
+                        2.0 * G * inv;
+      const double cc = ae * T * W * kq;
+      const double cs = ae * T * inv;
+      const double A0 = cu * ux + cc * Cx + cs * fc.sx[j];
+      const double A1 = cu * uy + cc * Cy + cs * fc.sy[j];
+      const double A2 = cu * uz + cc * Cz + cs * fc.sz[j];
+      g00 += xx * A0; g01 += xx * A1; g02 += xx * A2;
+      g10 += yy * A0; g11 += yy * A1; g12 += yy * A2;
+      g20 += zz * A0; g21 += zz * A1; g22 += zz * A2;
+      g30 += xy * A0; g31 += xy * A1; g32 += xy * A2;
+      g40 += xz * A0; g41 += xz * A1; g42 += xz * A2;
+      g50 += yz * A0; g51 += yz * A1; g52 += yz * A2;
+      const double B = G * inv;
+      h0 += B * ux;
+      h1 += B * uy;
+      h2 += B * uz;
+    }
+  }
+  const double s[6] = {s0, s1, s2, s3, s4, s5};
+  for (int i = 0; i < 6; ++i) out.s[i] += s[i];
+  if constexpr (Grad) {
+    const double g[18] = {g00, g01, g02, g10, g11, g12, g20, g21, g22,
+                          g30, g31, g32, g40, g41, g42, g50, g51, g52};
+    for (int i = 0; i < 18; ++i) out.g[i] += g[i];
+    out.h[0] += h0;
+    out.h[1] += h1;
+    out.h[2] += h2;
+  }
+}
+
+template <bool Grad>
+ANGIO_KERNEL_CLONES void far_dispatch(const LinearCells& fc, std::size_t begin, std::size_t end,
+                                      const Vec3& x, const RadialLaw& rad, NearSums& out) {
+  far_run<Grad>(fc, begin, end, x, rad, out);
+}
+
+// σ and ∂σ/∂x in their final form; far-field and blended cells add here.
+struct Accum {
+  Mat3 stress = Mat3::Zero();
+  std::array<Mat3, 3> grad{Mat3::Zero(), Mat3::Zero(), Mat3::Zero()};
+
+  void add(const NearSums& n, double weight, bool with_gradient) {
+    for (int q = 0; q < 6; ++q) {
+      const int i = kSym[q][0], j = kSym[q][1];
+      stress(i, j) += weight * n.s[q];
+      if (i != j) stress(j, i) += weight * n.s[q];
+    }
+    if (!with_gradient) return;
+    for (int k = 0; k < 3; ++k)
+      for (int q = 0; q < 6; ++q) {
+        const int i = kSym[q][0], j = kSym[q][1];
+        // ∂/∂x = −∂/∂R because R = x_s − x.
+        double d = n.g[3 * q + k];
+        if (i == k) d += n.h[j];
+        if (j == k) d += n.h[i];
+        grad[k](i, j) -= weight * d;
+        if (i != j) grad[k](j, i) -= weight * d;
+      }
+  }
+};
+
+// The direction moments Σ_s v̂^α of a cell, |α| ≤ m, and the coefficients that turn them into
+// Σ_s ((1 + v̂_s·û)/2)^m = Σ_α coef_α M_α û^α (binomial, then multinomial expansion).
+struct Monomial {
+  int p, q, r;
+  double coef;
+};
+
+std::vector<Monomial> angular_monomials(int m) {
+  auto fact = [](int n) {
+    double f = 1;
+    for (int i = 2; i <= n; ++i) f *= i;
+    return f;
+  };
+  std::vector<Monomial> out;
+  for (int k = 0; k <= m; ++k)
+    for (int p = k; p >= 0; --p)
+      for (int q = k - p; q >= 0; --q) {
+        const int r = k - p - q;
+        const double binom = fact(m) / (fact(k) * fact(m - k));
+        const double multi = fact(k) / (fact(p) * fact(q) * fact(r));
+        out.push_back({p, q, r, std::ldexp(binom * multi, -m)});
+      }
+  return out;
+}
+
+struct CellAggregate {
+  double count = 0;
+  Vec3 centroid = Vec3::Zero();
+  Mat3 covariance = Mat3::Zero();  // (1/n) Σ δδᵀ, δ = x_s − centroid
+  std::vector<double> moments;     // per angular_monomials()
+};
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("SproutStressField: " + what);
+}
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+}  // namespace
+
+struct SproutStressField::Impl {
+  SproutStressParameters params;
+  RadialLaw radial;
+  SourceArrays src;  // sorted by cell, stable in (sprout, image) order
+  std::size_t sources = 0;
+  Vec3 lo = Vec3::Zero();
+  double h = 1;
+  std::array<int, 3> n{1, 1, 1};
+  std::vector<std::size_t> cell_start;  // size cells + 1
+  bool far = false;
+  int far_m = 0;
+  std::vector<Monomial> monomials;
+  std::vector<CellAggregate> cells;  // far field, N/2 ≥ 2 (scalar path)
+  LinearCells lin;                   // far field, N ∈ {0, 2} (vectorised path)
+  std::vector<std::uint32_t> nonempty_before;  // per cell: non-empty cells before it (pair count)
+
+  int integer_m = -1;  // N/2 when N/2 is an integer 0..4 (fast laws)
+  double pow_m = 0;
+
+  std::size_t linear(int ix, int iy, int iz) const {
+    return static_cast<std::size_t>(ix) +
+           static_cast<std::size_t>(n[0]) * (static_cast<std::size_t>(iy) +
+                                             static_cast<std::size_t>(n[1]) * iz);
+  }
+  Vec3 cell_centre(int ix, int iy, int iz) const {
+    return lo + h * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
+  }
+
+  void build(const std::vector<Sprout>& sprouts);
+  void choose_grid(const Vec3& hi);  // lo and sources already set
+  void build_aggregates();
+  StressSample evaluate_point(const Vec3& x, bool with_gradient) const;
+
+  template <bool Grad>
+  void near(std::size_t begin, std::size_t end, const Vec3& x, NearSums& out) const;
+  void far_cell(const CellAggregate& cell, const Vec3& x, bool with_gradient, Accum& out) const;
+  // Cells [c0, c1) of one row by their aggregates.
+  void far_cells(std::size_t c0, std::size_t c1, const Vec3& x, bool with_gradient,
+                 NearSums& sums, Accum& acc) const;
+  bool axis_range(int axis, double centre, double radius, int& i0, int& i1) const;
+};
+
+template <bool Grad>
+void SproutStressField::Impl::near(std::size_t begin, std::size_t end, const Vec3& x,
+                                   NearSums& out) const {
+  near_dispatch<Grad>(src, begin, end, x, radial, integer_m, pow_m, out);
+}
+
+void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
+  const auto& p = params;
+  require(std::isfinite(p.magnitude), "magnitude a must be finite");
+  require(std::isfinite(p.decay) && p.decay >= 0, "decay b must be finite and >= 0");
+  require(std::isfinite(p.angular_exponent) && p.angular_exponent >= 0,
+          "angular exponent N must be finite and >= 0");
+  require(std::isfinite(p.cutoff_radius) && p.cutoff_radius >= 0,
+          "cutoff radius must be finite and >= 0 (0 = none)");
+  require(std::isfinite(p.cutoff_taper) && p.cutoff_taper >= 0 && p.cutoff_taper < 1,
+          "cutoff taper must be in [0, 1)");
+  require(std::isfinite(p.far_field_opening) && p.far_field_opening >= 1.5,
+          "far-field opening must be >= 1.5 cell sizes");
+  require(std::isfinite(p.cell_size) && p.cell_size >= 0, "cell size must be finite and >= 0");
+  require(std::isfinite(p.far_field_blend) && p.far_field_blend > 0 && p.far_field_blend <= 1,
+          "far-field blend width must be in (0, 1] cell sizes");
+  require(p.mirror_planes.size() <= 3, "at most 3 mirror planes");
+  int seen = 0;
+  for (const auto& m : p.mirror_planes) {
+    require(m.axis >= 0 && m.axis <= 2, "mirror plane axis must be 0, 1 or 2");
+    require(!(seen & (1 << m.axis)), "two mirror planes on the same axis");
+    require(std::isfinite(m.coordinate), "mirror plane coordinate must be finite");
+    seen |= 1 << m.axis;
+  }
+
+  const double half_n = 0.5 * p.angular_exponent;
+  const bool even_integer = half_n == std::floor(half_n);
+  integer_m = even_integer && half_n <= 4 ? static_cast<int>(half_n) : -1;
+  pow_m = half_n;
+  far = p.far_field && integer_m >= 0;
+  far_m = far ? integer_m : 0;
+
+  radial.a = p.magnitude;
+  radial.b = p.decay;
+  radial.cutoff = p.cutoff_radius;
+  if (p.cutoff_radius > 0) {
+    radial.taper_start = p.cutoff_radius * (1.0 - p.cutoff_taper);
+    radial.inv_width = p.cutoff_taper > 0 ? 1.0 / (p.cutoff_radius * p.cutoff_taper) : 1e300;
+  }
+
+  // Sources: each sprout, then its reflections across every non-empty subset of the planes
+  // (model.md §4, Eq. 9 as a true reflection: x'_i = 2 S_i − x_i, v'_i = −v_i). They are
+  // generated on the fly twice (bounds and cell counts, then the fill) rather than stored
+  // twice: construction is once per solve and its cost is mostly first-touch of memory.
+  const std::size_t images = std::size_t{1} << p.mirror_planes.size();
+  for (std::size_t s = 0; s < sprouts.size(); ++s) {
+    require(finite(sprouts[s].position), "sprout " + std::to_string(s) + " has a non-finite position");
+    require(finite(sprouts[s].direction) && sprouts[s].direction.norm() > 0,
+            "sprout " + std::to_string(s) + " has a zero or non-finite direction");
+  }
+  auto source = [&](std::size_t s, std::size_t mask, Vec3& xi, Vec3& vi) {
+    xi = sprouts[s].position;
+    vi = sprouts[s].direction / sprouts[s].direction.norm();
+    for (std::size_t k = 0; k < p.mirror_planes.size(); ++k)
+      if (mask & (std::size_t{1} << k)) {
+        const int ax = p.mirror_planes[k].axis;
+        xi[ax] = 2.0 * p.mirror_planes[k].coordinate - xi[ax];
+        vi[ax] = -vi[ax];
+      }
+  };
+  sources = sprouts.size() * images;
+  if (sources == 0) return;
+  Vec3 hi, xi, vi;
+  source(0, 0, lo, vi);
+  hi = lo;
+  for (std::size_t s = 0; s < sprouts.size(); ++s)
+    for (std::size_t mask = 0; mask < images; ++mask) {
+      source(s, mask, xi, vi);
+      lo = lo.cwiseMin(xi);
+      hi = hi.cwiseMax(xi);
+    }
+  choose_grid(hi);
+
+  // Counting sort by cell keeps the (sprout, image) order inside a cell: deterministic layout.
+  auto cell_index = [&](const Vec3& x) {
+    int idx[3];
+    for (int a = 0; a < 3; ++a) {
+      const double t = std::floor((x[a] - lo[a]) / h);
+      idx[a] = static_cast<int>(std::clamp(t, 0.0, static_cast<double>(n[a] - 1)));
+    }
+    return linear(idx[0], idx[1], idx[2]);
+  };
+  const std::size_t cell_count = static_cast<std::size_t>(n[0]) * n[1] * n[2];
+  cell_start.assign(cell_count + 1, 0);
+  for (std::size_t s = 0; s < sprouts.size(); ++s)
+    for (std::size_t mask = 0; mask < images; ++mask) {
+      source(s, mask, xi, vi);
+      ++cell_start[cell_index(xi) + 1];
+    }
+  for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
+  for (auto* v : {&src.px, &src.py, &src.pz, &src.vx, &src.vy, &src.vz}) v->resize(sources);
+  for (std::size_t s = 0; s < sprouts.size(); ++s)
+    for (std::size_t mask = 0; mask < images; ++mask) {
+      source(s, mask, xi, vi);
+      const std::size_t at = fill[cell_index(xi)]++;
+      src.px[at] = xi[0];
+      src.py[at] = xi[1];
+      src.pz[at] = xi[2];
+      src.vx[at] = vi[0];
+      src.vy[at] = vi[1];
+      src.vz[at] = vi[2];
+    }
+  if (far) build_aggregates();
+}
+
+void SproutStressField::Impl::choose_grid(const Vec3& hi) {
+  const double extent = (hi - lo).maxCoeff();
+  require(std::isfinite(extent), "sprout positions (with images) span more than the double range");
+  // Automatic: with the far field 2/b, where the second-order cumulant correction of the
+  // aggregates still leaves < 1e-3 per cell and a cell holds many sources; without it 1/b, which
+  // only sets the granularity of the cutoff pruning.
+  h = params.cell_size > 0 ? params.cell_size
+      : params.decay > 0   ? (far ? 2.0 : 1.0) / params.decay
+                           : std::max(extent / 16.0, 1.0);
+  h = std::max(h, 1e-6 * std::max(extent, 1.0));  // no degenerate cells
+  // Keep the grid proportionate to the sources: empty cells cost memory and loop overhead.
+  const double cap = std::max(4096.0, 4.0 * static_cast<double>(sources));
+  for (;;) {  // counted in double: widely spread sprouts must not overflow an int
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) cells *= std::max(1.0, std::ceil((hi[a] - lo[a]) / h));
+    if (cells <= cap) break;
+    h *= std::max(1.01, std::cbrt(cells / cap));
+  }
+  for (int a = 0; a < 3; ++a)
+    n[a] = static_cast<int>(std::max(1.0, std::ceil((hi[a] - lo[a]) / h)));
+}
+
+void SproutStressField::Impl::build_aggregates() {
+  monomials = angular_monomials(far_m);
+  cells.assign(cell_start.size() - 1, CellAggregate{});
+  for (std::size_t c = 0; c + 1 < cell_start.size(); ++c) {
+    const std::size_t b = cell_start[c], e = cell_start[c + 1];
+    if (b == e) continue;
+    CellAggregate& agg = cells[c];
+    agg.count = static_cast<double>(e - b);
+    for (std::size_t j = b; j < e; ++j) agg.centroid += Vec3(src.px[j], src.py[j], src.pz[j]);
+    agg.centroid /= agg.count;
+    agg.moments.assign(monomials.size(), 0.0);
+    for (std::size_t j = b; j < e; ++j) {
+      const Vec3 d = Vec3(src.px[j], src.py[j], src.pz[j]) - agg.centroid;
+      agg.covariance += d * d.transpose();
+      for (std::size_t q = 0; q < monomials.size(); ++q) {
+        const auto& mo = monomials[q];
+        double m = 1;
+        for (int i = 0; i < mo.p; ++i) m *= src.vx[j];
+        for (int i = 0; i < mo.q; ++i) m *= src.vy[j];
+        for (int i = 0; i < mo.r; ++i) m *= src.vz[j];
+        agg.moments[q] += m;
+      }
+    }
+    agg.covariance /= agg.count;
+  }
+  nonempty_before.assign(cells.size() + 1, 0);
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    nonempty_before[c + 1] = nonempty_before[c] + (cells[c].count > 0 ? 1u : 0u);
+  if (far_m > 1) return;
+  lin.resize(cells.size());
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const CellAggregate& agg = cells[c];
+    if (agg.count == 0) continue;
+    lin.cx[c] = agg.centroid[0];
+    lin.cy[c] = agg.centroid[1];
+    lin.cz[c] = agg.centroid[2];
+    // W(û) = Σ_α coef_α M_α û^α, degree ≤ 1: constant term, then the x, y, z terms.
+    lin.w0[c] = monomials[0].coef * agg.moments[0];
+    if (far_m == 1) {
+      lin.sx[c] = monomials[1].coef * agg.moments[1];
+      lin.sy[c] = monomials[2].coef * agg.moments[2];
+      lin.sz[c] = monomials[3].coef * agg.moments[3];
+    }
+    lin.c00[c] = agg.covariance(0, 0);
+    lin.c11[c] = agg.covariance(1, 1);
+    lin.c22[c] = agg.covariance(2, 2);
+    lin.c01[c] = agg.covariance(0, 1);
+    lin.c02[c] = agg.covariance(0, 2);
+    lin.c12[c] = agg.covariance(1, 2);
+    lin.tr[c] = agg.covariance.trace();
+  }
+  cells.clear();  // the vectorised path needs only the arrays
+}
+
+void SproutStressField::Impl::far_cells(std::size_t c0, std::size_t c1, const Vec3& x,
+                                        bool with_gradient, NearSums& sums, Accum& acc) const {
+  if (far_m <= 1) {
+    if (with_gradient)
+      far_dispatch<true>(lin, c0, c1, x, radial, sums);
+    else
+      far_dispatch<false>(lin, c0, c1, x, radial, sums);
+    return;
+  }
+  for (std::size_t c = c0; c < c1; ++c)
+    if (cells[c].count > 0) far_cell(cells[c], x, with_gradient, acc);
+}
+
+// One cell replaced by its aggregate at the centroid c, R = c − x, û = R/ρ:
+//   σ ≈ a T(ρ) e^E W(û) û⊗û,  W(û) = Σ_s ((1 + v̂_s·û)/2)^m (exact in the directions),
+//   E = −bρ + (b²/2) ûᵀĈû − (b/2ρ)(tr Ĉ − ûᵀĈû)
+// E is the second-order cumulant of −b‖x_s − x‖ over the cell: the first term corrects the
+// convexity of e^(−b r) along û (an O((bh)²) bias, 4 % for h = 1/b without it), the second the
+// lateral spread. ∂σ/∂x is the exact derivative of this expression.
+void SproutStressField::Impl::far_cell(const CellAggregate& cell, const Vec3& x,
+                                       bool with_gradient, Accum& out) const {
+  const Vec3 R = cell.centroid - x;
+  const double rho = R.norm();
+  if (!(rho > SproutStressField::kCoincidentRadius)) return;
+  const Vec3 u = R / rho;
+  double T, dT;
+  radial.taper(rho, T, dT);
+  if (T == 0.0 && dT == 0.0) return;
+  const double b = radial.b;
+
+  // W(û) and its (unprojected) gradient from the direction moments.
+  double pw[3][5];
+  for (int a = 0; a < 3; ++a) {
+    pw[a][0] = 1;
+    for (int k = 1; k <= far_m; ++k) pw[a][k] = pw[a][k - 1] * u[a];
+  }
+  double W = 0;
+  Vec3 dW = Vec3::Zero();
+  for (std::size_t q = 0; q < monomials.size(); ++q) {
+    const auto& mo = monomials[q];
+    const double cm = mo.coef * cell.moments[q];
+    W += cm * pw[0][mo.p] * pw[1][mo.q] * pw[2][mo.r];
+    if (mo.p > 0) dW[0] += cm * mo.p * pw[0][mo.p - 1] * pw[1][mo.q] * pw[2][mo.r];
+    if (mo.q > 0) dW[1] += cm * mo.q * pw[0][mo.p] * pw[1][mo.q - 1] * pw[2][mo.r];
+    if (mo.r > 0) dW[2] += cm * mo.r * pw[0][mo.p] * pw[1][mo.q] * pw[2][mo.r - 1];
+  }
+  const Vec3 Cu = cell.covariance * u;
+  const double q = u.dot(Cu);
+  const double t = cell.covariance.trace();
+  const double E = -b * rho + 0.5 * b * b * q - 0.5 * b / rho * (t - q);
+  const double eE = std::exp(E);
+  const double G = radial.a * T * W * eE;
+  out.stress += G * u * u.transpose();  // Eq. (8) for the aggregate
+  if (!with_gradient) return;
+
+  const Mat3 P = Mat3::Identity() - u * u.transpose();
+  const Vec3 dq = 2.0 * P * Cu / rho;
+  const Vec3 dE = -b * u + (0.5 * b * b + 0.5 * b / rho) * dq + (0.5 * b * (t - q) / (rho * rho)) * u;
+  const Vec3 dG = radial.a * eE * (dT * W * u + T * W * dE + T * (P * dW) / rho);
+  for (int k = 0; k < 3; ++k) {
+    // ∂(û_i û_j)/∂R_k = (P_ik û_j + û_i P_jk)/ρ; ∂/∂x = −∂/∂R.
+    const Mat3 duu = (P.col(k) * u.transpose() + u * P.row(k)) / rho;
+    out.grad[k] -= dG[k] * u * u.transpose() + G * duu;
+  }
+}
+
+// Cells [i0, i1] along one axis whose slabs meet [centre − radius, centre + radius].
+bool SproutStressField::Impl::axis_range(int axis, double centre, double radius, int& i0,
+                                         int& i1) const {
+  const double top = lo[axis] + h * n[axis];
+  if (centre + radius < lo[axis] || centre - radius > top) return false;
+  const double a = std::floor((centre - radius - lo[axis]) / h);
+  const double b = std::floor((centre + radius - lo[axis]) / h);
+  i0 = static_cast<int>(std::clamp(a, 0.0, static_cast<double>(n[axis] - 1)));
+  i1 = static_cast<int>(std::clamp(b, 0.0, static_cast<double>(n[axis] - 1)));
+  return true;
+}
+
+StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gradient) const {
+  StressSample result;
+  if (sources == 0) return result;
+  const double rc = params.cutoff_radius;
+  const bool cut = rc > 0;
+  const double big = 1e300;
+  const double slack = cut ? 1e-9 * rc : 0.0;  // never prune a cell a rounding away from r_c
+  const double open = params.far_field_opening * h;
+  const double blend = params.far_field_blend * h;  // width of the transition shell
+
+  NearSums near_sums, far_sums;
+  Accum acc;
+  std::uint64_t pairs = 0;
+  auto run = [&](std::size_t b, std::size_t e, NearSums& into) {
+    if (b == e) return;
+    pairs += e - b;
+    if (with_gradient)
+      near<true>(b, e, x, into);
+    else
+      near<false>(b, e, x, into);
+  };
+  auto slab_distance = [&](int axis, int i) {
+    const double s0 = lo[axis] + h * i, s1 = s0 + h;
+    return std::max({0.0, s0 - x[axis], x[axis] - s1});
+  };
+
+  int z0, z1;
+  if (!axis_range(2, x[2], cut ? rc + slack : big, z0, z1)) return result;
+  for (int iz = z0; iz <= z1; ++iz) {
+    const double dz = slab_distance(2, iz);
+    const double ry = cut ? std::sqrt(std::max(0.0, rc * rc - dz * dz)) + slack : big;
+    int y0, y1;
+    if (!axis_range(1, x[1], ry, y0, y1)) continue;
+    for (int iy = y0; iy <= y1; ++iy) {
+      const double dy = slab_distance(1, iy);
+      const double rx = cut ? std::sqrt(std::max(0.0, rc * rc - dz * dz - dy * dy)) + slack : big;
+      int x0, x1;
+      if (!axis_range(0, x[0], rx, x0, x1)) continue;
+      if (!far) {  // one contiguous run of sources for the whole row
+        run(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1], near_sums);
+        continue;
+      }
+      // Along a row the distance to the cell centres is convex, so the cells fall into runs:
+      // far, transition, exact, transition, far. Runs are summed in row order.
+      const std::size_t row = linear(0, iy, iz);
+      auto far_run_cells = [&](int b, int e) {  // cells [b, e) of this row, all far
+        if (e <= b) return;
+        pairs += nonempty_before[row + e] - nonempty_before[row + b];
+        far_cells(row + b, row + e, x, with_gradient, far_sums, acc);
+      };
+      // Cells whose centre is within open + blend: |x − c_x| ≤ sqrt((open + blend)² − d_yz²). Everything
+      // outside that interval is far, without a per-cell test.
+      const double cy = lo[1] + h * (iy + 0.5), cz = lo[2] + h * (iz + 0.5);
+      const double dyz2 = (x[1] - cy) * (x[1] - cy) + (x[2] - cz) * (x[2] - cz);
+      const double reach2 = (open + blend) * (open + blend) - dyz2;
+      int t0 = x1 + 1, t1 = x1;  // empty unless the row comes that close
+      if (reach2 > 0) {
+        const double reach = std::sqrt(reach2);
+        const double f0 = std::floor((x[0] - reach - lo[0]) / h - 0.5);
+        const double f1 = std::ceil((x[0] + reach - lo[0]) / h - 0.5);
+        t0 = static_cast<int>(std::clamp(f0, static_cast<double>(x0), static_cast<double>(x1 + 1)));
+        t1 = static_cast<int>(std::clamp(f1, static_cast<double>(x0 - 1), static_cast<double>(x1)));
+        if (t1 < t0) t0 = x1 + 1, t1 = x1;
+      }
+      far_run_cells(x0, std::min(t0, x1 + 1));
+      std::size_t run_begin = 0, run_end = 0;
+      for (int ix = t0; ix <= t1; ++ix) {
+        const std::size_t c = row + ix;
+        const Vec3 offset = x - cell_centre(ix, iy, iz);
+        const double d2 = offset.squaredNorm();
+        if (d2 >= (open + blend) * (open + blend)) {  // the interval is padded by a cell: still far
+          run(run_begin, run_end, near_sums);
+          run_begin = run_end = 0;
+          far_run_cells(ix, ix + 1);
+          continue;
+        }
+        if (d2 <= open * open) {  // exact: extend the current run
+          if (run_end == run_begin) run_begin = cell_start[c];
+          run_end = cell_start[c + 1];
+          continue;
+        }
+        run(run_begin, run_end, near_sums);
+        run_begin = run_end = 0;
+        if (cell_start[c] == cell_start[c + 1]) continue;
+        ++pairs;
+        const double d = std::sqrt(d2);
+        // Transition shell [open, open + blend]: α·exact + (1 − α)·aggregate, α a C¹ smoothstep of
+        // the distance to the cell centre, so σ_A stays C¹ as x moves across the shell.
+        const double s = (d - open) / blend;
+        const double alpha = 1.0 - s * s * (3.0 - 2.0 * s);
+        const double dalpha = -6.0 * s * (1.0 - s) / blend;  // dα/dd
+        NearSums exact, aggregate;
+        Accum e, f;
+        run(cell_start[c], cell_start[c + 1], exact);
+        e.add(exact, 1.0, with_gradient);
+        far_cells(c, c + 1, x, with_gradient, aggregate, f);
+        f.add(aggregate, 1.0, with_gradient);
+        acc.stress += alpha * e.stress + (1.0 - alpha) * f.stress;
+        if (with_gradient) {
+          const Vec3 grad_alpha = dalpha * offset / d;
+          const Mat3 diff = e.stress - f.stress;
+          for (int k = 0; k < 3; ++k)
+            acc.grad[k] += alpha * e.grad[k] + (1.0 - alpha) * f.grad[k] + grad_alpha[k] * diff;
+        }
+      }
+      run(run_begin, run_end, near_sums);
+      far_run_cells(std::max(t1 + 1, x0), x1 + 1);
+    }
+  }
+  Accum total;
+  total.add(near_sums, 1.0, with_gradient);
+  total.add(far_sums, 1.0, with_gradient);
+  result.stress = total.stress + acc.stress;
+  if (with_gradient)
+    for (int k = 0; k < 3; ++k) result.gradient[k] = total.grad[k] + acc.grad[k];
+  result.pairs = pairs;
+  return result;
+}
+
+SproutStressField::SproutStressField(const std::vector<Sprout>& sprouts,
+                                     const SproutStressParameters& parameters)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->params = parameters;
+  impl_->build(sprouts);
+}
+
+SproutStressField::~SproutStressField() = default;
+SproutStressField::SproutStressField(SproutStressField&&) noexcept = default;
+SproutStressField& SproutStressField::operator=(SproutStressField&&) noexcept = default;
+
+StressSample SproutStressField::evaluate(const Vec3& x, bool with_gradient) const {
+  require(finite(x), "evaluation point is not finite");
+  return impl_->evaluate_point(x, with_gradient);
+}
+
+void SproutStressField::evaluate(const std::vector<Vec3>& points, bool with_gradient,
+                                 std::vector<StressSample>& out) const {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    require(finite(points[i]), "evaluation point " + std::to_string(i) + " is not finite");
+  out.resize(points.size());
+  const long count = static_cast<long>(points.size());
+  const Impl& impl = *impl_;
+  // Each point's sum runs in a fixed order inside one thread: results do not depend on threads.
+#pragma omp parallel for schedule(dynamic, 16)
+  for (long i = 0; i < count; ++i) out[i] = impl.evaluate_point(points[i], with_gradient);
+}
+
+std::size_t SproutStressField::source_count() const { return impl_->sources; }
+double SproutStressField::cell_size() const { return impl_->h; }
+bool SproutStressField::far_field_active() const { return impl_->far; }
+
+double active_stress_ramp(double t_days, const std::array<double, 4>& r) {
+  if (!(std::isfinite(r[3]) && r[3] != 0.0))
+    throw std::invalid_argument("active_stress_ramp: the width r3 must be finite and non-zero");
+  return r[0] + r[1] / (1.0 + std::exp(-(t_days - r[2]) / r[3]));
+}
+
+}  // namespace angio::mechanics

@@ -12,10 +12,10 @@
 // Call order: construct once per mechanics solve from the sprouts at the solve's start (the
 // constructor copies them, adds the images and builds a uniform-grid index), then evaluate() as
 // often as needed. Failure rules: the constructor throws std::invalid_argument naming the first
-// bad input (non-finite or zero direction, non-finite position, negative a/b/N/r_c, a taper or
-// far-field knob out of range, a mirror axis outside 0..2 or repeated); evaluate() throws
-// std::invalid_argument for a non-finite point (the batch call checks every point before it
-// starts). Design, accuracy and measured speed: docs/active_stress.md.
+// bad input (non-finite or zero direction, non-finite position, non-finite a, negative
+// b/N/r_c, a taper or far-field knob out of range, a mirror axis outside 0..2 or repeated);
+// evaluate() throws std::invalid_argument for a non-finite point (the batch call checks every
+// point before it starts). Design, accuracy and measured speed: docs/active_stress.md.
 //
 // Conventions that are decisions, not physics:
 // - r → 0: r̂ is undefined, so a source closer than kCoincidentRadius to x contributes nothing.
@@ -25,9 +25,9 @@
 //   r_c(1 − cutoff_taper) to 0 at r_c (cubic smoothstep); cutoff_taper = 0 is a hard cut.
 // - far field: cells of the index whose centre is farther than far_field_opening·h from x are
 //   replaced by one cell aggregate (centroid, direction moments, position covariance); cells in
-//   the next shell of width h are blended smoothly (C¹ in x) between exact and aggregate. Only
-//   for an even integer N ≤ 8 (cos^N(ψ/2) is then a polynomial in v̂); otherwise every cell is
-//   summed exactly and far_field_active() is false.
+//   the next shell (width far_field_blend·h) are blended smoothly (C¹ in x) between exact and
+//   aggregate. Only for an even integer N ≤ 8 (cos^N(ψ/2) is then a polynomial in v̂);
+//   otherwise every cell is summed exactly and far_field_active() is false.
 //
 // Pure computation: no sockets, no global state. Thread-safe for concurrent evaluate() calls.
 #include <array>
@@ -59,10 +59,16 @@ struct SproutStressParameters {
   double cutoff_radius = 0.0;     // µm; 0 = sum every pair
   std::vector<MirrorPlane> mirror_planes;  // up to 3; images = all 2^k − 1 reflections
   // Speed/accuracy knobs (added after the physical ones so positional initialisers still work).
-  double cutoff_taper = 0.1;      // share of r_c over which the C¹ taper runs, [0, 1); 0 = hard cut
-  bool far_field = false;         // aggregate far cells (even integer N ≤ 8 only)
-  double far_field_opening = 4.0; // exact within this many cell sizes of a cell centre, ≥ 1.5
-  double cell_size = 0.0;         // µm, index cell edge h; 0 = automatic (1/b, enlarged if huge)
+  // Defaults = the recommendation of docs/active_stress.md: no cutoff, far field with 500 µm cells
+  // and an exact zone of 3 cells: σ_A error 1.8e-4, ∂σ_A/∂x error 6.5e-4 (Frobenius over the
+  // Gauss points, 20k sprouts), 7× cheaper than the exact sum and 1.5× cheaper (and 4× more
+  // accurate) than the exact sum cut at r_c = 2800 µm. far_field = false gives the exact sum.
+  double cutoff_taper = 0.1;       // share of r_c over which the C¹ taper runs, [0, 1); 0 = hard cut
+  bool far_field = true;           // aggregate far cells (even integer N ≤ 8; else exact)
+  double far_field_opening = 3.0;  // exact within this many cell sizes of a cell centre, ≥ 1.5
+  double far_field_blend = 1.0;    // width of the exact→aggregate blend shell, cell sizes, (0, 1]
+  double cell_size = 0.0;          // µm, index cell edge h; 0 = automatic: 2/b with the far
+                                   // field, 1/b without (enlarged if the grid would be huge)
 };
 
 struct StressSample {

@@ -1,0 +1,223 @@
+// Active stress field: time per batch evaluation at the Gauss points of the 28×7×4 mesh of the 1/8
+// gel, for uniformly random sprouts with their 7 images, against the cutoff radius and the far
+// field, with the error against the exact no-cutoff sum. Prints markdown tables.
+//
+//   active_stress_bench [--sprouts 5000,20000] [--sweep] [--taylor]   (OMP_NUM_THREADS: threads)
+//
+// --sweep adds a cell size × opening table for the far field at the largest sprout count;
+// --taylor only prints the accuracy of σ_A(x0 + Δ) ≈ σ_A(x0) + ∇σ_A(x0)·Δ for a uniform
+// contraction towards the gel centre (what a once-per-solve evaluation would cost).
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "geometry/hex_mesh.hpp"
+#include "mechanics_service/active_stress/sprout_stress_field.hpp"
+
+using namespace angio::mechanics;
+namespace geo = angio::geometry;
+
+namespace {
+
+const Vec3 kGel(10250, 2750, 1500);
+
+std::vector<Vec3> gauss_points() {
+  const geo::HexMesh mesh = geo::make_box_mesh(Vec3::Zero(), kGel, {28, 7, 4});
+  const auto rule = geo::hex_gauss_rule(2);
+  std::vector<Vec3> x;
+  for (std::size_t e = 0; e < mesh.element_count(); ++e) {
+    const auto corners = mesh.element_coordinates(e);
+    for (const auto& q : rule) x.push_back(geo::hex8_map(corners, q.xi));
+  }
+  return x;
+}
+
+std::vector<Sprout> random_sprouts(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> g;
+  std::vector<Sprout> s;
+  for (std::size_t i = 0; i < n; ++i)
+    s.push_back({{kGel[0] * u(rng), kGel[1] * u(rng), kGel[2] * u(rng)},
+                 Vec3(g(rng), g(rng), g(rng)).normalized()});
+  return s;
+}
+
+struct Timing {
+  double seconds;  // best wall time
+  double cpu;      // CPU seconds of that run, all threads (stable on a shared machine)
+  std::uint64_t pairs;
+};
+
+// Best of repeated runs, at least min_total seconds of runs or one run.
+Timing time_batch(const SproutStressField& f, const std::vector<Vec3>& x, bool grad,
+                  std::vector<StressSample>& out, double min_total = 0.6) {
+  double best = 1e300, best_cpu = 0, total = 0;
+  int runs = 0;
+  do {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
+    f.evaluate(x, grad, out);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (dt < best) best_cpu = cpu;
+    best = std::min(best, dt);
+    total += dt;
+    ++runs;
+  } while (total < min_total && runs < 10);
+  std::uint64_t pairs = 0;
+  for (const auto& s : out) pairs += s.pairs;
+  return {best, best_cpu, pairs};
+}
+
+double stress_error(const std::vector<StressSample>& a, const std::vector<StressSample>& ref) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    num += (a[i].stress - ref[i].stress).squaredNorm();
+    den += ref[i].stress.squaredNorm();
+  }
+  return std::sqrt(num / den);
+}
+
+double gradient_error(const std::vector<StressSample>& a, const std::vector<StressSample>& ref) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      num += (a[i].gradient[k] - ref[i].gradient[k]).squaredNorm();
+      den += ref[i].gradient[k].squaredNorm();
+    }
+  return std::sqrt(num / den);
+}
+
+SproutStressParameters gel_parameters() {  // exact sum; callers switch the far field on
+  SproutStressParameters p;
+  p.far_field = false;
+  p.mirror_planes = {{0, kGel[0]}, {1, kGel[1]}, {2, kGel[2]}};
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::size_t> counts{5000, 20000};
+  bool sweep = false, taylor = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--taylor")) {
+      taylor = true;
+    } else if (!std::strcmp(argv[i], "--sweep")) {
+      sweep = true;
+    } else if (!std::strcmp(argv[i], "--sprouts") && i + 1 < argc) {
+      counts.clear();
+      std::string list = argv[++i];
+      for (std::size_t at = 0; at < list.size();) {
+        const std::size_t comma = list.find(',', at);
+        counts.push_back(std::stoul(list.substr(at, comma - at)));
+        at = comma == std::string::npos ? list.size() : comma + 1;
+      }
+    } else {
+      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--sweep]\n", argv[0]);
+      return 2;
+    }
+  }
+  const auto points = gauss_points();
+  std::printf("points %zu, threads %d\n\n", points.size(), omp_get_max_threads());
+  if (taylor) {
+    std::printf("| sprouts | cutoff µm | contraction ε | max ‖Δ‖ µm | frozen σ(x0) err | Taylor err |\n"
+                "|---|---|---|---|---|---|\n");
+    for (std::size_t n : counts) {
+      SproutStressParameters p = gel_parameters();
+      p.far_field = true;  // the recommended default: no cutoff, far field
+      const SproutStressField f(random_sprouts(n, 42), p);
+      std::vector<StressSample> at0, moved;
+      f.evaluate(points, true, at0);
+      for (double eps : {1e-4, 1e-3, 3e-3, 1e-2}) {
+        std::vector<Vec3> x1 = points;
+        double dmax = 0;
+        for (auto& x : x1) {
+          const Vec3 d = -eps * (x - kGel);  // towards the symmetry corner (the gel centre)
+          dmax = std::max(dmax, d.norm());
+          x += d;
+        }
+        f.evaluate(x1, false, moved);
+        double num_f = 0, num_t = 0, den = 0;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+          const Vec3 d = x1[i] - points[i];
+          Mat3 lin = at0[i].stress;
+          for (int k = 0; k < 3; ++k) lin += d[k] * at0[i].gradient[k];
+          num_f += (at0[i].stress - moved[i].stress).squaredNorm();
+          num_t += (lin - moved[i].stress).squaredNorm();
+          den += moved[i].stress.squaredNorm();
+        }
+        std::printf("| %zu | none, far field | %.0e | %.1f | %.2e | %.2e |\n", n, eps, dmax,
+                    std::sqrt(num_f / den), std::sqrt(num_t / den));
+      }
+    }
+    return 0;
+  }
+  std::printf("wall = best batch wall time; cpu = CPU seconds of that batch over all threads\n\n");
+  std::printf("| sprouts | sources | cutoff µm | far field | stress wall s | stress cpu s | "
+              "+grad wall s | +grad cpu s | pairs/point | stress err | gradient err |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t n : counts) {
+    const auto sprouts = random_sprouts(n, 42);
+    std::vector<StressSample> ref, out;
+    SproutStressParameters p = gel_parameters();
+    const SproutStressField exact(sprouts, p);
+    const Timing ref_grad = time_batch(exact, points, true, ref, 0);
+    for (double rc : {0.0, 1700.0, 2800.0, 4000.0})
+      for (bool far : {false, true}) {
+        p.cutoff_radius = rc;
+        p.far_field = far;
+        const SproutStressField f(sprouts, p);
+        const Timing ts = time_batch(f, points, false, out);
+        const double es = stress_error(out, ref);
+        const Timing tg = (rc == 0 && !far) ? ref_grad : time_batch(f, points, true, out);
+        const double eg = (rc == 0 && !far) ? 0.0 : gradient_error(out, ref);
+        std::printf("| %zu | %zu | %s | %s | %.3f | %.3f | %.3f | %.3f | %.0f | %.2e | %.2e |\n", n,
+                    f.source_count(), rc == 0 ? "none" : std::to_string(int(rc)).c_str(),
+                    far ? "on" : "off", ts.seconds, ts.cpu, tg.seconds, tg.cpu,
+                    double(ts.pairs) / points.size(), es, eg);
+        std::fflush(stdout);
+      }
+    if (!sweep || n != counts.back()) continue;
+    std::printf("\nfar-field sweep, %zu sprouts, no cutoff (errors vs the exact sum)\n\n", n);
+    std::printf("| cell µm | opening cells | stress wall s | stress cpu s | +grad wall s | "
+                "+grad cpu s | pairs/point | stress err | gradient err |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
+    p.cutoff_radius = 2800;
+    p.far_field = false;
+    std::printf("| exact, r_c 2800 ");
+    {
+      const SproutStressField f(sprouts, p);
+      const Timing ts = time_batch(f, points, false, out);
+      const double es = stress_error(out, ref);
+      const Timing tg = time_batch(f, points, true, out);
+      std::printf("| - | %.3f | %.3f | %.3f | %.3f | %.0f | %.2e | %.2e |\n", ts.seconds,
+                  ts.cpu, tg.seconds, tg.cpu, double(ts.pairs) / points.size(), es,
+                  gradient_error(out, ref));
+    }
+    p.far_field = true;
+    p.cutoff_radius = 0;
+    for (double h : {250.0, 375.0, 500.0, 625.0})
+      for (double open : {2.0, 3.0, 4.0}) {
+        p.cell_size = h;
+        p.far_field_opening = open;
+        const SproutStressField f(sprouts, p);
+        const Timing ts = time_batch(f, points, false, out);
+        const double es = stress_error(out, ref);
+        const Timing tg = time_batch(f, points, true, out);
+        std::printf("| %.0f | %.0f | %.3f | %.3f | %.3f | %.3f | %.0f | %.2e | %.2e |\n", h, open,
+                    ts.seconds, ts.cpu, tg.seconds, tg.cpu, double(ts.pairs) / points.size(), es,
+                    gradient_error(out, ref));
+        std::fflush(stdout);
+      }
+  }
+  return 0;
+}
