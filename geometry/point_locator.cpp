@@ -89,14 +89,14 @@ std::optional<Vec3> PointLocator::natural_coordinates(std::uint32_t e, const Vec
 
 bool PointLocator::contains(const Vec3& xi) const { return xi.cwiseAbs().maxCoeff() <= 1 + tol_; }
 
-std::optional<PointLocation> PointLocator::locate(const Vec3& p, std::int64_t hint) const {
+std::optional<PointLocation> PointLocator::locate(const Vec3& p, std::int64_t hint, std::int64_t exclude) const {
   if (!p.allFinite()) return std::nullopt;
   const double slack = 1e-9 * (hi_ - lo_).norm();
   auto in_box = [&](std::uint32_t e) {
     return (p.array() >= box_lo_[e].array() - slack).all() && (p.array() <= box_hi_[e].array() + slack).all();
   };
   auto try_element = [&](std::uint32_t e) -> std::optional<PointLocation> {
-    if (!in_box(e)) return std::nullopt;
+    if (std::int64_t(e) == exclude || !in_box(e)) return std::nullopt;
     auto xi = natural_coordinates(e, p);
     if (xi && contains(*xi)) return PointLocation{e, *xi};
     return std::nullopt;

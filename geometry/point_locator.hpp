@@ -32,12 +32,13 @@ class PointLocator {
 
   // The element containing p; among several (p on a shared face) the lowest id wins, unless the
   // hint element contains p, which is tried first (the caller's last answer: points move little).
-  std::optional<PointLocation> locate(const Vec3& p, std::int64_t hint = -1) const;
+  // `exclude` names an element not to return (a walk looking for the NEXT element).
+  std::optional<PointLocation> locate(const Vec3& p, std::int64_t hint = -1, std::int64_t exclude = -1) const;
 
   // Natural coordinates of p with respect to element e by Newton (nullopt when Newton fails, e.g.
   // far outside e). Does not check the [-1, 1] range.
   std::optional<Vec3> natural_coordinates(std::uint32_t e, const Vec3& p) const;
-  bool contains(const Vec3& xi) const;
+  bool contains(const Vec3& xi) const;  // |ξ_i| <= 1 + tolerance
 
   const Hex8Coordinates& element_coordinates(std::uint32_t e) const { return coords_[e]; }
   Vec3 position(std::uint32_t e, const Vec3& xi) const { return hex8_map(coords_[e], xi); }

@@ -1,1 +1,11 @@
-# tests of growth
+# tests of growth: the pure library, then the protocol layer (no sockets)
+angio_add_test(growth_tests
+  SOURCES growth_rules_test.cpp coupling_test.cpp determinism_test.cpp vtp_writer_test.cpp
+  LIBS angio::growth)
+angio_add_test(growth_service_tests
+  SOURCES service_test.cpp
+  LIBS angio::growth_service)
+angio_add_test(growth_service_socket_tests
+  SOURCES service_socket_test.cpp
+  LIBS angio::growth_service
+  TIMEOUT 60)

@@ -1,0 +1,572 @@
+#include "growth_service/growth_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "growth_service/alignment.hpp"
+#include "growth_service/binary_io.hpp"
+
+namespace angio::growth {
+
+namespace {
+// Segments shorter than this are not worth storing (a tip sitting on a face growing into it).
+constexpr double kMinLength = 1e-9;  // µm
+constexpr int kMaxBoundaryDepth = 3;  // face, edge, corner
+}  // namespace
+
+GrowthModel::GrowthModel(geometry::HexMesh mesh, const std::map<std::string, BoundaryKind>& boundary,
+                         GrowthParameters parameters, std::uint64_t seed)
+    : mesh_(std::move(mesh)), p_(parameters), rng_(seed) {
+  validate(p_);
+  geometry::validate(mesh_);
+  for (const auto& [name, kind] : boundary) {
+    (void)kind;
+    if (!mesh_.find_face_set(name)) throw std::invalid_argument("growth boundary: no face set '" + name + "'");
+  }
+  u_.assign(3 * mesh_.node_count(), 0.0);
+  locator_ = std::make_unique<geometry::PointLocator>(mesh_, u_);
+  tracer_ = std::make_unique<SegmentTracer>(*locator_, classify_faces(mesh_, boundary));
+  ecm_ = EcmField(mesh_.node_count(), p_.initial_density);
+  recompute_geometry();
+}
+
+void GrowthModel::require_not_started(const char* what) const {
+  if (steps_ > 0) throw std::invalid_argument(std::string(what) + ": only before the first growth step");
+}
+
+void GrowthModel::initialise() {
+  seed_fibrils();
+  seed_fragments();
+}
+
+void GrowthModel::seed_fibrils() {
+  require_not_started("seed_fibrils");
+  ecm_.seed_random_fibrils(rng_);
+}
+
+std::size_t GrowthModel::fragment_count_for_seeding() const {
+  if (p_.fragment_count > 0) return p_.fragment_count;
+  double v = 0;
+  for (double ve : volume_) v += ve;
+  return std::size_t(std::llround(p_.seeding_density_per_ml * v / 1e12));  // 1 ml = 1e12 µm³
+}
+
+void GrowthModel::seed_fragments() {
+  require_not_started("seed_fragments");
+  const std::size_t n = fragment_count_for_seeding();
+  const Vec3 lo = locator_->lower(), hi = locator_->upper();
+  const double half = 0.5 * p_.fragment_length;
+  for (std::size_t f = 0; f < n; ++f) {
+    // Rejection sampling: uniform in the gel, and the whole fragment inside it.
+    for (int attempt = 0;; ++attempt) {
+      if (attempt > 10000) throw std::invalid_argument("seed_fragments: fragments do not fit into the mesh");
+      Vec3 x;
+      for (int d = 0; d < 3; ++d) x(d) = lo(d) + rng_.uniform() * (hi(d) - lo(d));
+      const auto loc = locator_->locate(x);
+      if (!loc) continue;
+      Vec3 theta = ecm_.fibril_at(mesh_.elements[loc->element], geometry::hex8_shape(loc->xi));
+      if (theta.isZero()) theta = rng_.unit_vector();
+      const Vec3 a = x - half * theta, b = x + half * theta;
+      if (!locator_->locate(a, loc->element) || !locator_->locate(b, loc->element)) continue;
+      add_fragment(a, b);
+      break;
+    }
+  }
+}
+
+void GrowthModel::add_fragment(const Vec3& a, const Vec3& b, bool both_tips) {
+  require_not_started("add_fragment");
+  if (net_.segments.size() != net_.fragments)
+    throw std::invalid_argument("add_fragment: fragments come before any other segment");
+  const auto la = locator_->locate(a);
+  if (!la) throw std::invalid_argument("add_fragment: start point outside the mesh");
+  const TraceResult tr = tracer_->trace(a, *la, b);
+  if (tr.exits) throw std::invalid_argument("add_fragment: fragment leaves the mesh");
+  const double len = (b - a).norm();
+  if (!(len > kMinLength)) throw std::invalid_argument("add_fragment: fragment of zero length");
+  const std::uint32_t vessel = net_.fragments;
+  const std::uint32_t pa = add_point(a, *la), pb = add_point(b, tr.end);
+  const std::uint32_t s = add_segment(pa, pb, vessel, tr, len);
+  net_.birth[s] = time_;
+  ++net_.fragments;
+  if (both_tips) {
+    net_.tip_at_point[pa] = std::int32_t(net_.tips.size());
+    net_.tips.push_back({pa, s, vessel, TipState::Active});
+  }
+  net_.tip_at_point[pb] = std::int32_t(net_.tips.size());
+  net_.tips.push_back({pb, s, vessel, TipState::Active});
+}
+
+std::uint32_t GrowthModel::add_point(const Vec3& x, const geometry::PointLocation& loc) {
+  net_.points.push_back(x);
+  net_.locations.push_back(loc);
+  net_.tip_at_point.push_back(-1);
+  return std::uint32_t(net_.points.size() - 1);
+}
+
+std::uint32_t GrowthModel::add_segment(std::uint32_t a, std::uint32_t b, std::uint32_t vessel,
+                                       const TraceResult& tr, double length) {
+  const auto s = std::uint32_t(net_.segments.size());
+  net_.segments.push_back({a, b});
+  net_.vessel.push_back(vessel);
+  net_.birth.push_back(step_end_);
+  net_.can_branch.push_back(1);
+  for (const auto& piece : tr.pieces) element_length_[piece.element] += (piece.t1 - piece.t0) * length;
+  if (p_.anastomosis_distance > 0) index_.insert(s, vessel, net_.points[a], net_.points[b]);
+  return s;
+}
+
+geometry::Hex8Shape GrowthModel::shape(std::uint32_t point) const {
+  return geometry::hex8_shape(net_.locations[point].xi);
+}
+
+// Grows v from point `from`, applying the domain boundaries (§2.5, Eqs. 4-6).
+GrowthModel::Extension GrowthModel::extend(std::uint32_t from, const Vec3& v, std::uint32_t vessel, int depth,
+                                           const Vec3& previous_normal) {
+  Extension out{from};
+  const double len = v.norm();
+  if (!(len > kMinLength)) return out;
+  const Vec3 p = net_.points[from];
+  const Vec3 q = p + v;
+  const TraceResult tr = tracer_->trace(p, net_.locations[from], q);
+  if (!tr.exits) {
+    out.point = add_point(q, tr.end);
+    out.segment = add_segment(from, out.point, vessel, tr, len);
+    return out;
+  }
+  const double inside = tr.t_exit * len;  // Eq. (4): v = v_i + v_o
+  if (inside > kMinLength) {
+    out.point = add_point(tr.exit_point, tr.end);
+    out.segment = add_segment(from, out.point, vessel, tr, len);
+  }
+  if (tr.kind == BoundaryKind::Mesh) {
+    out.stopped = true;
+    return out;
+  }
+  if (depth >= kMaxBoundaryDepth) return out;
+  const Vec3 vo = q - tr.exit_point;
+  Vec3 parallel = vo - tr.normal.dot(vo) * tr.normal;  // Eq. (5)
+  if (p_.construct_boundary_keeps_length && parallel.norm() > 0) parallel *= vo.norm() / parallel.norm();
+  if (!(parallel.norm() > kMinLength)) return out;
+  const std::uint32_t start = out.point;
+  if (depth > 0 && inside <= kMinLength && tr.normal.dot(previous_normal) > 0.999) {
+    // A curved (deformed) face: the tangent step left the same face again. Put the end onto the
+    // face instead of projecting for ever.
+    const auto& e = tr.end.element;
+    auto xi = locator_->natural_coordinates(e, net_.points[start] + parallel);
+    if (!xi) return out;
+    const Vec3 clamped = xi->cwiseMax(-1.0).cwiseMin(1.0);
+    const Vec3 target = locator_->position(e, clamped);
+    const double l = (target - net_.points[start]).norm();
+    if (!(l > kMinLength)) return out;
+    const TraceResult onface = tracer_->trace(net_.points[start], net_.locations[start], target);
+    out.point = add_point(target, {e, clamped});
+    out.segment = add_segment(start, out.point, vessel, onface, l);
+    return out;
+  }
+  Extension rest = extend(start, parallel, vessel, depth + 1, tr.normal);
+  if (rest.segment < 0) rest.segment = out.segment;
+  return rest;
+}
+
+void GrowthModel::elongate(std::uint32_t i) {
+  Tip& tip = net_.tips[i];
+  const std::uint32_t x = tip.point;
+  const auto& conn = mesh_.elements[net_.locations[x].element];
+  const auto n = shape(x);
+  const double length = p_.length_scale * (p_.growth_curve(step_end_) - p_.growth_curve(step_begin_)) *
+                        scale(ecm_.density_at(conn, n));
+  const Vec3 up = net_.direction(tip);
+  Vec3 theta = ecm_.fibril_at(conn, n);
+  if (p_.fibril_sign_follows_parent && theta.dot(up) < 0) theta = -theta;  // a fibril is an axis
+  const Vec3 u = p_.fibril_weight * theta + p_.parent_weight * up;
+  if (!(u.norm() > 0) || !(length > 0)) return;
+  const Extension e = extend(x, length * u.normalized(), tip.vessel, 0, Vec3::Zero());
+  Tip& t = net_.tips[i];
+  if (e.segment >= 0) {
+    net_.tip_at_point[t.point] = -1;
+    t.point = e.point;
+    t.segment = std::uint32_t(e.segment);
+    net_.tip_at_point[t.point] = std::int32_t(i);
+  }
+  if (e.stopped) t.state = TipState::StoppedAtWall;
+}
+
+void GrowthModel::branch(std::uint32_t s) {
+  const auto seg = net_.segments[s];
+  // The branch point: either end, at random; the branch leaves the segment through that end.
+  const bool at_b = rng_.uniform() < 0.5;
+  const std::uint32_t node = at_b ? seg[1] : seg[0];
+  const Vec3 out_dir = (net_.points[node] - net_.points[at_b ? seg[0] : seg[1]]).normalized();
+  const auto& conn = mesh_.elements[net_.locations[node].element];
+  const auto n = shape(node);
+  Vec3 theta = ecm_.fibril_at(conn, n);
+  if (theta.dot(out_dir) < 0) theta = -theta;
+  const Vec3 ub = theta - 0.5 * out_dir.dot(theta) * out_dir;  // Eq. (3), (I - ½ v̂⊗v̂)·θ
+  const double length = p_.length_scale * (p_.growth_curve(step_end_) - p_.growth_curve(step_begin_)) *
+                        scale(ecm_.density_at(conn, n));
+  if (!(ub.norm() > 0) || !out_dir.allFinite() || !(length > 0)) return;
+  const std::uint32_t vessel = net_.vessel[s];
+  const Extension e = extend(node, length * ub.normalized(), vessel, 0, Vec3::Zero());
+  if (e.segment < 0) return;
+  const auto t = std::uint32_t(net_.tips.size());
+  net_.tips.push_back({e.point, std::uint32_t(e.segment), vessel,
+                       e.stopped ? TipState::StoppedAtWall : TipState::Active});
+  net_.tip_at_point[e.point] = std::int32_t(t);
+  ++branch_events_;
+}
+
+std::uint32_t GrowthModel::split(std::uint32_t s, const SegmentHit& hit) {
+  const auto [a, b] = net_.segments[s];
+  auto loc = locator_->locate(hit.point, net_.locations[a].element);
+  if (!loc) {
+    const auto xi = locator_->natural_coordinates(net_.locations[a].element, hit.point);
+    loc = geometry::PointLocation{net_.locations[a].element, xi.value_or(net_.locations[a].xi)};
+  }
+  const std::uint32_t c = add_point(hit.point, *loc);
+  // a -> c keeps the id; c -> b is new. The parts are collinear: element lengths are unchanged.
+  net_.segments[s] = {a, c};
+  const auto s2 = std::uint32_t(net_.segments.size());
+  net_.segments.push_back({c, b});
+  net_.vessel.push_back(net_.vessel[s]);
+  net_.birth.push_back(net_.birth[s]);
+  net_.can_branch.push_back(net_.can_branch[s]);
+  index_.insert(s2, net_.vessel[s2], net_.points[c], net_.points[b]);
+  const std::int32_t tb = net_.tip_at_point[b];
+  if (tb >= 0 && net_.tips[tb].segment == s) net_.tips[tb].segment = s2;
+  return c;
+}
+
+void GrowthModel::anastomose(std::uint32_t i) {
+  const Tip tip = net_.tips[i];
+  const Vec3 p = net_.points[tip.point];
+  const auto hit = index_.closest(p, p_.anastomosis_distance, tip.vessel, view());
+  if (!hit) return;
+  const std::uint32_t s = hit->segment;
+  const auto [a, b] = net_.segments[s];
+  // Tips of the target that grow from this very segment are "involved" (model.md §3).
+  std::vector<std::int32_t> involved;
+  for (std::uint32_t end : {a, b}) {
+    const std::int32_t t = net_.tip_at_point[end];
+    if (t >= 0 && net_.tips[t].segment == s && net_.tips[t].state == TipState::Active) involved.push_back(t);
+  }
+  std::uint32_t target;
+  if (hit->parameter <= 1e-12) target = a;
+  else if (hit->parameter >= 1 - 1e-12) target = b;
+  else target = split(s, *hit);
+  net_.can_branch[s] = 0;
+  if (target != a && target != b) net_.can_branch.back() = 0;
+  net_.can_branch[tip.segment] = 0;
+  if (hit->distance > kMinLength) {
+    const TraceResult tr = tracer_->trace(p, net_.locations[tip.point], net_.points[target]);
+    const std::uint32_t link = add_segment(tip.point, target, tip.vessel, tr, hit->distance);
+    net_.can_branch[link] = 0;
+  }
+  net_.tips[i].state = TipState::Anastomosed;
+  if (p_.anastomosis_deactivates_target_tip)
+    for (auto t : involved) net_.tips[t].state = TipState::Anastomosed;
+  ++anastomoses_;
+}
+
+void GrowthModel::grow(double t_begin, double t_end) {
+  if (!std::isfinite(t_begin) || !std::isfinite(t_end) || t_end < t_begin)
+    throw std::invalid_argument("grow: needs finite times with time_end >= time_begin");
+  if (std::abs(t_begin - time_) > 1e-9 * std::max(1.0, std::abs(time_)))
+    throw std::invalid_argument("grow: time_begin " + std::to_string(t_begin) + " is not the model time " +
+                                std::to_string(time_));
+  if (t_end == t_begin) return;
+  step_begin_ = time_;
+  step_end_ = t_end;
+  const double dt = t_end - time_;
+  const auto segments_at_start = std::uint32_t(net_.segments.size());
+  const auto tips_at_start = std::uint32_t(net_.tips.size());
+
+  // 1. Elongation of every tip active at the start of the step.
+  for (std::uint32_t i = 0; i < tips_at_start; ++i)
+    if (net_.tips[i].state == TipState::Active) elongate(i);
+
+  // 2. Branching of the segments that existed at the start (P = s_ρ(ρ_mid) b0 dt/t), plus the
+  // initial fragments' one-off branching on step 1. The density scale is only evaluated when the
+  // draw could succeed at the largest s_ρ (f is decreasing in ρ >= 0): an exact shortcut.
+  const double rate = p_.branch_rate * dt / t_end;
+  const double s_max = std::max(1.0, scale(0.0));
+  for (std::uint32_t s = 0; s < segments_at_start; ++s) {
+    if (!net_.can_branch[s]) continue;
+    const double draw = rng_.uniform();
+    if (draw < s_max * rate) {
+      const auto [a, b] = net_.segments[s];
+      const Vec3 mid = 0.5 * (net_.points[a] + net_.points[b]);
+      const auto loc = locator_->locate(mid, net_.locations[a].element);
+      const double rho = loc ? ecm_.density_at(mesh_.elements[loc->element], geometry::hex8_shape(loc->xi))
+                             : ecm_.density_at(mesh_.elements[net_.locations[a].element], shape(a));
+      if (draw < scale(rho) * rate) branch(s);
+    }
+    if (steps_ == 0 && s < net_.fragments && rng_.uniform() < p_.initial_branch_probability) branch(s);
+  }
+
+  // 3. Anastomosis of the tips still active, in tip order.
+  if (p_.anastomosis_distance > 0)
+    for (std::uint32_t i = 0; i < net_.tips.size(); ++i)
+      if (net_.tips[i].state == TipState::Active) anastomose(i);
+
+  time_ = t_end;
+  ++steps_;
+}
+
+void GrowthModel::apply_kinematics(const Kinematics& k) {
+  const std::size_t nn = mesh_.node_count();
+  auto check = [&](const std::vector<double>& f, std::size_t per, const char* name) {
+    if (!f.empty() && f.size() != per * nn)
+      throw std::invalid_argument(std::string("kinematics.") + name + ": needs " + std::to_string(per) +
+                                  " values per node (" + std::to_string(per * nn) + "), got " +
+                                  std::to_string(f.size()));
+    for (double v : f)
+      if (!std::isfinite(v)) throw std::invalid_argument(std::string("kinematics.") + name + ": not finite");
+  };
+  check(k.displacement_increment, 3, "displacement_increment");
+  check(k.displacement, 3, "displacement");
+  check(k.deformation_gradient, 9, "deformation_gradient");
+  check(k.jacobian, 1, "jacobian");
+  if (!k.jacobian.empty() && k.deformation_gradient.empty())
+    throw std::invalid_argument("kinematics.jacobian: given without deformation_gradient");
+  std::vector<double> du = k.displacement_increment;
+  if (du.empty() && !k.displacement.empty()) {
+    du.resize(3 * nn);
+    for (std::size_t i = 0; i < du.size(); ++i) du[i] = k.displacement[i] - u_[i];
+  }
+  std::vector<double> jac = k.jacobian;
+  if (jac.empty() && !k.deformation_gradient.empty()) {
+    jac.resize(nn);
+    for (std::size_t j = 0; j < nn; ++j)
+      jac[j] = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&k.deformation_gradient[9 * j])
+                   .determinant();
+  }
+  EcmField ecm = ecm_;
+  if (!k.deformation_gradient.empty()) ecm.deform(k.deformation_gradient, jac, p_.fibril_update);
+  std::vector<double> u = u_;
+  if (!k.displacement.empty()) u = k.displacement;
+  else if (!du.empty()) for (std::size_t i = 0; i < u.size(); ++i) u[i] += du[i];
+  // Validate the new configuration before anything changes.
+  for (std::size_t e = 0; e < mesh_.element_count(); ++e)
+    if (!(geometry::hex8_volume(mesh_.element_coordinates(e, u)) > 0))
+      throw std::invalid_argument("kinematics: element " + std::to_string(e) + " is inverted (volume <= 0)");
+  ecm_ = std::move(ecm);
+  if (!du.empty()) {
+    // Eq. (21): x <- x + Σ N_j(x) Δu_j. A point keeps its element and ξ: it moves with the matrix.
+    for (std::size_t i = 0; i < net_.points.size(); ++i) {
+      const auto& loc = net_.locations[i];
+      const auto n = geometry::hex8_shape(loc.xi);
+      const auto& conn = mesh_.elements[loc.element];
+      for (int a = 0; a < 8; ++a)
+        for (int d = 0; d < 3; ++d) net_.points[i](d) += n(a) * du[3 * conn[a] + d];
+    }
+  }
+  u_ = std::move(u);
+  locator_->update(u_);
+  recompute_geometry();
+}
+
+void GrowthModel::recompute_geometry() {
+  volume_.resize(mesh_.element_count());
+  for (std::size_t e = 0; e < mesh_.element_count(); ++e) volume_[e] = geometry::hex8_volume(locator_->element_coordinates(std::uint32_t(e)));
+  element_length_.assign(mesh_.element_count(), 0.0);
+  for (std::uint32_t s = 0; s < net_.segments.size(); ++s) {
+    const auto [a, b] = net_.segments[s];
+    const double len = net_.length(s);
+    if (!(len > 0)) continue;
+    const TraceResult tr = tracer_->trace(net_.points[a], net_.locations[a], net_.points[b]);
+    for (const auto& piece : tr.pieces) element_length_[piece.element] += (piece.t1 - piece.t0) * len;
+  }
+  rebuild_index();
+}
+
+void GrowthModel::rebuild_index() {
+  if (!(p_.anastomosis_distance > 0)) return;
+  const Vec3 margin = Vec3::Constant(p_.anastomosis_distance);
+  index_ = SegmentIndex(locator_->lower() - margin, locator_->upper() + margin, p_.anastomosis_distance);
+  for (std::uint32_t s = 0; s < net_.segments.size(); ++s)
+    index_.insert(s, net_.vessel[s], net_.points[net_.segments[s][0]], net_.points[net_.segments[s][1]]);
+}
+
+std::vector<double> GrowthModel::phi() const {
+  std::vector<double> phi(mesh_.element_count());
+  const double area = std::numbers::pi * p_.vessel_radius * p_.vessel_radius;
+  for (std::size_t e = 0; e < phi.size(); ++e) phi[e] = area * element_length_[e] / volume_[e];
+  return phi;
+}
+
+std::vector<Sprout> GrowthModel::sprouts() const {
+  std::vector<Sprout> out;
+  for (const auto& t : net_.tips)
+    if (t.state == TipState::Active || (t.state == TipState::StoppedAtWall && p_.wall_stopped_tips_keep_stress))
+      out.push_back({net_.points[t.point], net_.direction(t)});
+  return out;
+}
+
+std::vector<double> GrowthModel::alignment_histogram() const {
+  const auto& r = p_.alignment_region;
+  return growth::alignment_histogram(net_.points, net_.segments, Vec3(r[0], r[1], r[2]), Vec3(r[3], r[4], r[5]),
+                                     p_.alignment_bin_width_deg);
+}
+
+GrowthStatistics GrowthModel::statistics() const {
+  GrowthStatistics s;
+  s.time = time_;
+  for (const auto& t : net_.tips) {
+    if (t.state == TipState::Active) ++s.active_tips;
+  }
+  s.stress_sprouts = std::uint32_t(sprouts().size());
+  s.segments = std::uint32_t(net_.segments.size());
+  std::vector<std::uint32_t> degree(net_.points.size(), 0);
+  for (std::uint32_t k = 0; k < net_.segments.size(); ++k) {
+    s.total_length += net_.length(k);
+    ++degree[net_.segments[k][0]];
+    ++degree[net_.segments[k][1]];
+  }
+  for (auto d : degree) s.free_ends += d == 1;
+  s.branch_points = branch_events_;
+  s.anastomoses = anastomoses_;
+  double vessel = 0, gel = 0;
+  const double area = std::numbers::pi * p_.vessel_radius * p_.vessel_radius;
+  for (std::size_t e = 0; e < volume_.size(); ++e) {
+    vessel += area * element_length_[e];
+    gel += volume_[e];
+  }
+  s.mean_phi = vessel / gel;
+  s.fragments = net_.fragments;
+  s.alignment_bin_width_deg = p_.alignment_bin_width_deg;
+  s.alignment_histogram = alignment_histogram();
+  return s;
+}
+
+NetworkArrays GrowthModel::network_arrays() const {
+  NetworkArrays n;
+  n.points.reserve(3 * net_.points.size());
+  for (const auto& x : net_.points) n.points.insert(n.points.end(), {x(0), x(1), x(2)});
+  for (std::uint32_t s = 0; s < net_.segments.size(); ++s) {
+    const auto [a, b] = net_.segments[s];
+    n.segments.insert(n.segments.end(), {a, b});
+    n.vessel_id.push_back(net_.vessel[s]);
+    n.age.push_back(time_ - net_.birth[s]);
+    n.angle_to_x_deg.push_back(angle_to_x_deg(net_.points[b] - net_.points[a]));
+  }
+  return n;
+}
+
+// Checkpoint "angio-growth/1": see docs/growth.md. Everything that influences later steps is
+// stored bit for bit; the locator, tracer and anastomosis index are rebuilt (their answers do
+// not depend on their construction history).
+std::string GrowthModel::checkpoint() const {
+  BinaryWriter w;
+  w.reserve(4096 + 8 * (u_.size() + 18 * ecm_.node_count() + element_length_.size()) + 64 * net_.points.size() +
+            40 * net_.segments.size() + 32 * net_.tips.size());
+  w.string("angio-growth/1");
+  w.u64(mesh_.node_count());
+  w.u64(mesh_.element_count());
+  w.f64(time_);
+  w.u64(steps_);
+  w.u64(branch_events_);
+  w.u64(anastomoses_);
+  w.string(rng_.state());
+  w.f64s(u_);
+  w.f64s(ecm_.serialize());
+  w.f64s(element_length_);
+  w.u64(net_.fragments);
+  w.u64(net_.points.size());
+  for (std::size_t i = 0; i < net_.points.size(); ++i) {
+    for (int d = 0; d < 3; ++d) w.f64(net_.points[i](d));
+    w.u64(net_.locations[i].element);
+    for (int d = 0; d < 3; ++d) w.f64(net_.locations[i].xi(d));
+    w.i64(net_.tip_at_point[i]);
+  }
+  w.u64(net_.segments.size());
+  for (std::size_t s = 0; s < net_.segments.size(); ++s) {
+    w.u64(net_.segments[s][0]);
+    w.u64(net_.segments[s][1]);
+    w.u64(net_.vessel[s]);
+    w.f64(net_.birth[s]);
+    w.u64(net_.can_branch[s]);
+  }
+  w.u64(net_.tips.size());
+  for (const auto& t : net_.tips) {
+    w.u64(t.point);
+    w.u64(t.segment);
+    w.u64(t.vessel);
+    w.u64(std::uint64_t(t.state));
+  }
+  return w.bytes();
+}
+
+void GrowthModel::restore(const std::string& bytes) {
+  BinaryReader r(bytes);
+  if (r.string() != "angio-growth/1") throw std::invalid_argument("restore: not an angio-growth/1 checkpoint");
+  if (r.u64() != mesh_.node_count() || r.u64() != mesh_.element_count())
+    throw std::invalid_argument("restore: checkpoint belongs to another mesh");
+  const double time = r.f64();
+  const auto steps = std::uint32_t(r.u64());
+  const auto branches = std::uint32_t(r.u64()), fusions = std::uint32_t(r.u64());
+  Random rng;
+  rng.set_state(r.string());
+  std::vector<double> u = r.f64s();
+  if (u.size() != u_.size()) throw std::invalid_argument("restore: displacement of the wrong size");
+  EcmField ecm(mesh_.node_count(), p_.initial_density);
+  ecm.deserialize(r.f64s());
+  std::vector<double> lengths = r.f64s();
+  if (lengths.size() != mesh_.element_count()) throw std::invalid_argument("restore: element lengths of the wrong size");
+  VesselNetwork net;
+  net.fragments = std::uint32_t(r.u64());
+  const std::size_t np = r.count(64);
+  for (std::size_t i = 0; i < np; ++i) {
+    Vec3 x;
+    for (int d = 0; d < 3; ++d) x(d) = r.f64();
+    geometry::PointLocation loc;
+    loc.element = std::uint32_t(r.u64());
+    for (int d = 0; d < 3; ++d) loc.xi(d) = r.f64();
+    if (loc.element >= mesh_.element_count()) throw std::invalid_argument("restore: point in a missing element");
+    net.points.push_back(x);
+    net.locations.push_back(loc);
+    net.tip_at_point.push_back(std::int32_t(r.i64()));
+  }
+  const std::size_t ns = r.count(40);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const auto a = std::uint32_t(r.u64()), b = std::uint32_t(r.u64());
+    if (a >= np || b >= np) throw std::invalid_argument("restore: segment refers to a missing point");
+    net.segments.push_back({a, b});
+    net.vessel.push_back(std::uint32_t(r.u64()));
+    net.birth.push_back(r.f64());
+    net.can_branch.push_back(std::uint8_t(r.u64()));
+  }
+  const std::size_t nt = r.count(32);
+  for (std::size_t i = 0; i < nt; ++i) {
+    Tip t;
+    t.point = std::uint32_t(r.u64());
+    t.segment = std::uint32_t(r.u64());
+    t.vessel = std::uint32_t(r.u64());
+    const auto state = r.u64();
+    if (t.point >= np || t.segment >= ns || state > 2) throw std::invalid_argument("restore: corrupt tip");
+    t.state = TipState(state);
+    net.tips.push_back(t);
+  }
+  for (auto t : net.tip_at_point)
+    if (t < -1 || t >= std::int64_t(nt)) throw std::invalid_argument("restore: corrupt tip map");
+  if (!r.done()) throw std::invalid_argument("restore: trailing bytes");
+  // Everything parsed: commit.
+  time_ = time;
+  steps_ = steps;
+  branch_events_ = branches;
+  anastomoses_ = fusions;
+  rng_ = rng;
+  u_ = std::move(u);
+  ecm_ = std::move(ecm);
+  net_ = std::move(net);
+  locator_->update(u_);
+  volume_.resize(mesh_.element_count());
+  for (std::size_t e = 0; e < mesh_.element_count(); ++e) volume_[e] = geometry::hex8_volume(locator_->element_coordinates(std::uint32_t(e)));
+  element_length_ = std::move(lengths);
+  rebuild_index();
+}
+
+}  // namespace angio::growth

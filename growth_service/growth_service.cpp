@@ -1,0 +1,227 @@
+#include "growth_service/growth_service.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "growth_service/binary_io.hpp"
+#include "protocol/mesh_codec.hpp"
+
+namespace angio::growth {
+
+using protocol::ProtocolError;
+
+namespace {
+[[noreturn]] void invalid(const std::string& reason) { throw ProtocolError(v1::INVALID_ARGUMENT, reason); }
+
+model::DensityScaleParameters density_scale_from_proto(const v1::DensityScale& d) {
+  model::DensityScaleParameters p;
+  p.c0 = d.c0();
+  p.c1 = d.c1();
+  p.c2 = d.c2();
+  p.reference_density = d.reference_density();
+  p.released_code = d.mode() == v1::RELEASED_CODE;
+  return p;
+}
+
+std::vector<double> to_vector(const google::protobuf::RepeatedField<double>& f) { return {f.begin(), f.end()}; }
+}  // namespace
+
+GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
+  GrowthParameters p;
+  p.initial_density = c.initial_density();
+  p.fragment_count = c.fragment_count();
+  p.seeding_density_per_ml = c.seeding_density_per_ml();
+  p.fragment_length = c.fragment_length();
+  if (c.has_growth_curve()) {
+    p.growth_curve.amplitude = c.growth_curve().amplitude();
+    p.growth_curve.width = c.growth_curve().width();
+    p.growth_curve.midpoint = c.growth_curve().midpoint();
+    p.growth_curve.offset = c.growth_curve().offset();
+  }
+  p.length_scale = c.length_scale();
+  if (c.has_density_scale()) p.density_scale = density_scale_from_proto(c.density_scale());
+  p.fibril_weight = c.fibril_weight();
+  p.parent_weight = c.parent_weight();
+  p.fibril_sign_follows_parent = c.fibril_sign_follows_parent();
+  p.branch_rate = c.branch_rate();
+  p.initial_branch_probability = c.initial_branch_probability();
+  p.anastomosis_distance = c.anastomosis_distance();
+  p.vessel_radius = c.vessel_radius();
+  p.wall_stopped_tips_keep_stress = c.wall_stopped_tips_keep_stress();
+  p.fibril_update = c.fibril_update() == v1::COMPOUNDING ? FibrilUpdate::Compounding : FibrilUpdate::TotalDeformation;
+  if (c.alignment_region_size() != 0) {
+    if (c.alignment_region_size() != 6) invalid("growth.alignment_region: needs 6 values (xmin ymin zmin xmax ymax zmax)");
+    for (int i = 0; i < 6; ++i) p.alignment_region[i] = c.alignment_region(i);
+  }
+  p.alignment_bin_width_deg = c.alignment_bin_width_deg();
+  try {
+    validate(p);
+  } catch (const std::invalid_argument& e) {
+    invalid(e.what());
+  }
+  return p;
+}
+
+std::map<std::string, BoundaryKind> boundary_from_proto(
+    const google::protobuf::RepeatedPtrField<v1::BoundaryCondition>& list, const geometry::HexMesh& mesh) {
+  std::map<std::string, BoundaryKind> kinds;
+  for (const auto& bc : list) {
+    if (!mesh.find_face_set(bc.face_set())) invalid("init.boundary: no face set '" + bc.face_set() + "' in the mesh");
+    BoundaryKind k;
+    switch (bc.kind()) {
+      case v1::FREE: k = BoundaryKind::Construct; break;
+      case v1::SYMMETRY:
+      case v1::FIXED: k = BoundaryKind::Mesh; break;
+      default: invalid("init.boundary['" + bc.face_set() + "'].kind: FREE, SYMMETRY or FIXED");
+    }
+    const auto [it, fresh] = kinds.emplace(bc.face_set(), k);
+    // A face that is both symmetric and fixed is still a mesh boundary; FREE with either is a contradiction.
+    if (!fresh && it->second != k) invalid("init.boundary['" + bc.face_set() + "']: FREE and constrained at once");
+  }
+  return kinds;
+}
+
+Kinematics kinematics_from_proto(const v1::Kinematics& k) {
+  return {to_vector(k.displacement_increment()), to_vector(k.displacement()), to_vector(k.deformation_gradient()),
+          to_vector(k.jacobian())};
+}
+
+v1::GrowthStatistics statistics_to_proto(const GrowthStatistics& s) {
+  v1::GrowthStatistics p;
+  p.set_time(s.time);
+  p.set_active_tips(s.active_tips);
+  p.set_stress_sprouts(s.stress_sprouts);
+  p.set_segments(s.segments);
+  p.set_total_length(s.total_length);
+  p.set_branch_points(s.branch_points);
+  p.set_anastomoses(s.anastomoses);
+  p.set_free_ends(s.free_ends);
+  p.set_mean_phi(s.mean_phi);
+  p.set_fragments(s.fragments);
+  p.set_alignment_bin_width_deg(s.alignment_bin_width_deg);
+  for (double h : s.alignment_histogram) p.add_alignment_histogram(h);
+  return p;
+}
+
+v1::VesselNetwork network_to_proto(const NetworkArrays& n) {
+  v1::VesselNetwork p;
+  p.mutable_points()->Add(n.points.begin(), n.points.end());
+  p.mutable_segments()->Add(n.segments.begin(), n.segments.end());
+  p.mutable_vessel_id()->Add(n.vessel_id.begin(), n.vessel_id.end());
+  p.mutable_age()->Add(n.age.begin(), n.age.end());
+  p.mutable_angle_to_x_deg()->Add(n.angle_to_x_deg.begin(), n.angle_to_x_deg.end());
+  return p;
+}
+
+v1::Envelope GrowthService::handle(const v1::Envelope& request) {
+  switch (request.body_case()) {
+    case v1::Envelope::kInit: return init(request.init());
+    case v1::Envelope::kGrowthStep: return growth_step(request);
+    case v1::Envelope::kCheckpoint: return checkpoint();
+    case v1::Envelope::kRestore: return restore(request.restore());
+    case v1::Envelope::kShutdown: {
+      v1::Envelope reply;
+      reply.mutable_shutdown_reply();
+      return reply;
+    }
+    default:
+      throw ProtocolError(v1::UNEXPECTED_MESSAGE,
+                          "angio-growth does not take '" + protocol::body_kind(request) + "' requests");
+  }
+}
+
+GrowthModel& GrowthService::require_model() const {
+  if (!model_) throw ProtocolError(v1::NOT_INITIALISED, "angio-growth: Init first");
+  return *model_;
+}
+
+v1::Envelope GrowthService::init(const v1::Init& init) {
+  if (model_) throw ProtocolError(v1::UNEXPECTED_MESSAGE, "angio-growth: already initialised");
+  if (init.section_case() != v1::Init::kGrowth) invalid("init: needs the growth config section");
+  geometry::HexMesh mesh = protocol::from_proto(init.mesh());
+  const auto kinds = boundary_from_proto(init.boundary(), mesh);
+  const GrowthParameters p = parameters_from_proto(init.growth());
+  try {
+    auto model = std::make_unique<GrowthModel>(std::move(mesh), kinds, p, init.seed());
+    model->initialise();
+    model_ = std::move(model);
+  } catch (const std::invalid_argument& e) {
+    invalid(std::string("init: ") + e.what());
+  }
+  v1::Envelope reply;
+  auto* r = reply.mutable_init_reply();
+  r->set_service_name("angio-growth");
+  r->set_service_version(ANGIO_GROWTH_VERSION);
+  r->set_backend("agent-based growth (angio3d rules, model.md §3)");
+  for (const char* c : {"kinematics", "checkpoint", "network", "fibril_direction"}) r->add_capabilities(c);
+  r->set_node_count(std::uint32_t(model_->mesh().node_count()));
+  r->set_element_count(std::uint32_t(model_->mesh().element_count()));
+  return reply;
+}
+
+v1::Envelope GrowthService::growth_step(const v1::Envelope& request) {
+  GrowthModel& m = require_model();
+  const v1::GrowthStep& step = request.growth_step();
+  const double t0 = step.time_begin(), t1 = step.time_end();
+  // Check the times before the kinematics change anything: a rejected request changes nothing.
+  if (!std::isfinite(t0) || !std::isfinite(t1) || t1 < t0)
+    invalid("growth_step: needs finite times with time_end >= time_begin");
+  if (std::abs(t0 - m.time()) > 1e-9 * std::max(1.0, std::abs(m.time())))
+    invalid("growth_step.time_begin: " + std::to_string(t0) + " is not the growth time " + std::to_string(m.time()));
+  try {
+    if (step.has_kinematics()) m.apply_kinematics(kinematics_from_proto(step.kinematics()));
+    m.grow(t0, t1);
+  } catch (const std::invalid_argument& e) {
+    invalid(std::string("growth_step: ") + e.what());
+  }
+  last_step_ = request.step();
+  v1::Envelope reply;
+  auto* r = reply.mutable_growth_reply();
+  for (const auto& s : m.sprouts()) {
+    for (int d = 0; d < 3; ++d) r->mutable_sprouts()->add_positions(s.position(d));
+    for (int d = 0; d < 3; ++d) r->mutable_sprouts()->add_directions(s.direction(d));
+  }
+  for (double v : m.phi()) r->add_phi(v);
+  r->mutable_density()->Add(m.ecm().density().begin(), m.ecm().density().end());
+  *r->mutable_statistics() = statistics_to_proto(m.statistics());
+  if (step.include_network()) *r->mutable_network() = network_to_proto(m.network_arrays());
+  if (step.include_fields())
+    for (const auto& t : m.ecm().fibrils())
+      for (int d = 0; d < 3; ++d) r->add_fibril_direction(t(d));
+  return reply;
+}
+
+v1::Envelope GrowthService::checkpoint() const {
+  const GrowthModel& m = require_model();
+  BinaryWriter w;
+  w.string(kCheckpointFormat);
+  w.u64(last_step_);
+  w.string(m.checkpoint());
+  v1::Envelope reply;
+  reply.mutable_checkpoint_reply()->set_format(kCheckpointFormat);
+  reply.mutable_checkpoint_reply()->set_state(w.bytes());
+  return reply;
+}
+
+v1::Envelope GrowthService::restore(const v1::Restore& restore) {
+  GrowthModel& m = require_model();
+  if (restore.format() != kCheckpointFormat)
+    invalid("restore.format: '" + restore.format() + "', this service reads '" + kCheckpointFormat + "'");
+  std::uint64_t step = 0;
+  try {
+    BinaryReader r(restore.state());
+    if (r.string() != kCheckpointFormat) invalid("restore.state: not an angio-growth/1 state");
+    step = r.u64();
+    const std::string model_state = r.string();
+    if (!r.done()) invalid("restore.state: trailing bytes");
+    m.restore(model_state);
+  } catch (const std::invalid_argument& e) {
+    invalid(std::string("restore.state: ") + e.what());
+  }
+  last_step_ = std::uint32_t(step);
+  v1::Envelope reply;
+  reply.mutable_restore_reply()->set_step(last_step_);
+  return reply;
+}
+
+}  // namespace angio::growth

@@ -1,0 +1,89 @@
+// Same seed -> the same network byte for byte; checkpoint at step k + restore = uninterrupted run.
+#include <gtest/gtest.h>
+
+#include "growth_service/growth_model.hpp"
+#include "growth_test_util.hpp"
+
+namespace angio::growth {
+namespace {
+
+std::unique_ptr<GrowthModel> make(std::uint64_t seed) {
+  GrowthParameters p;
+  p.fragment_count = 150;
+  auto kinds = test::all_faces(BoundaryKind::Construct);
+  kinds["x_max"] = kinds["y_max"] = kinds["z_max"] = BoundaryKind::Mesh;
+  auto m = std::make_unique<GrowthModel>(
+      geometry::make_box_mesh(Vec3(0, 0, 0), Vec3(2000, 1200, 800), {8, 5, 4}), kinds, p, seed);
+  m->initialise();
+  return m;
+}
+
+// A small, non-uniform contraction per step so the kinematics path is part of the history.
+Kinematics squeeze(const GrowthModel& m, int step) {
+  Kinematics k;
+  const auto& mesh = m.mesh();
+  const double s_prev = 1 - 0.004 * step, s = 1 - 0.004 * (step + 1);
+  for (std::size_t j = 0; j < mesh.node_count(); ++j) {
+    const Vec3 x = mesh.nodes[j];
+    const double w = 1 + 0.0001 * x(0);
+    for (int d = 0; d < 3; ++d) {
+      const double scale_prev = d == 0 ? 1 : 1 - (1 - s_prev) * w, scale = d == 0 ? 1 : 1 - (1 - s) * w;
+      k.displacement.push_back((scale - 1) * x(d));
+      k.displacement_increment.push_back((scale - scale_prev) * x(d));
+    }
+    const double fyy = 1 - (1 - s) * w;
+    const double f[9] = {1, 0, 0, 0, fyy, 0, 0, 0, fyy};
+    k.deformation_gradient.insert(k.deformation_gradient.end(), f, f + 9);
+    k.jacobian.push_back(fyy * fyy);
+  }
+  return k;
+}
+
+void run(GrowthModel& m, std::size_t from, std::size_t to) {
+  const auto times = published_step_times(6.0);
+  for (std::size_t n = from; n < to; ++n) {
+    m.grow(n == 0 ? 0.0 : times[n - 1], times[n]);
+    m.apply_kinematics(squeeze(m, int(n)));
+  }
+}
+
+TEST(Determinism, SameSeedSameNetworkByteForByte) {
+  auto a = make(42), b = make(42), c = make(43);
+  run(*a, 0, 12);
+  run(*b, 0, 12);
+  run(*c, 0, 12);
+  EXPECT_EQ(a->checkpoint(), b->checkpoint());
+  EXPECT_NE(a->checkpoint(), c->checkpoint());
+  const auto s = a->statistics();
+  EXPECT_GT(s.branch_points, 0u);
+  EXPECT_GT(s.anastomoses, 0u);
+  EXPECT_GT(s.segments, 600u);
+}
+
+TEST(Determinism, CheckpointAndRestoreEqualsUninterruptedRun) {
+  auto whole = make(7);
+  run(*whole, 0, 16);
+
+  auto first = make(7);
+  run(*first, 0, 6);
+  const std::string state = first->checkpoint();
+  auto resumed = make(99);  // other seed: everything must come from the checkpoint
+  resumed->restore(state);
+  EXPECT_EQ(resumed->checkpoint(), state);
+  run(*resumed, 6, 16);
+  EXPECT_EQ(resumed->checkpoint(), whole->checkpoint());
+  EXPECT_EQ(resumed->network_arrays().points, whole->network_arrays().points);
+}
+
+TEST(Determinism, CorruptCheckpointsAreRejected) {
+  auto m = make(1);
+  const std::string state = m->checkpoint();
+  const std::string before = m->checkpoint();
+  EXPECT_THROW(m->restore("garbage"), std::invalid_argument);
+  EXPECT_THROW(m->restore(state.substr(0, state.size() / 2)), std::invalid_argument);
+  EXPECT_THROW(m->restore(state + "x"), std::invalid_argument);
+  EXPECT_EQ(m->checkpoint(), before);
+}
+
+}  // namespace
+}  // namespace angio::growth
