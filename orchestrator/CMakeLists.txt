@@ -1,1 +1,22 @@
+# angio-run: config (YAML -> typed, validated), process supervision, the lockstep session and the
+# outputs. A library holds everything but main() so the tests link the same code.
+add_library(angio_orchestrator
+  config/run_config.cpp
+  supervision/child_process.cpp
+  supervision/interrupt.cpp
+  supervision/service_link.cpp
+  output/vtk_writer.cpp
+  output/run_directory.cpp
+  output/progress.cpp
+  session/init_messages.cpp
+  session/frames.cpp
+  session/session.cpp)
+target_include_directories(angio_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::geometry yaml-cpp
+                      nlohmann_json::nlohmann_json)
+add_library(angio::orchestrator ALIAS angio_orchestrator)
+
+add_executable(angio-run main.cpp)
+target_link_libraries(angio-run PRIVATE angio::orchestrator CLI11::CLI11)
+
 add_subdirectory(trace_tool)

@@ -10,12 +10,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
 
 #include "protocol/defaults.hpp"
+#include "protocol/transport.hpp"
 
 namespace angio::orchestrator {
 namespace {
@@ -86,7 +88,7 @@ const std::map<std::string, Range>& field_ranges() {
       {"mechanics.solver.max_newton_iterations", Range{1, kInf, false, false}},
       {"mechanics.solver.residual_tolerance", kPositive},
       {"mechanics.solver.displacement_tolerance", kPositive},
-      {"mechanics.solver.energy_tolerance", kPositive},
+      {"mechanics.solver.energy_tolerance", kNonNegative},  // 0 = not checked,
       {"mechanics.solves_per_step", Range{1, kInf, false, false}},
   };
   return ranges;
@@ -399,12 +401,15 @@ void apply_override(YAML::Node& root, const std::string& text, std::set<std::str
 
 // --- sections --------------------------------------------------------------------------------
 
+// A key written with a value (a missing key or `key:` with nothing after it is absent).
+bool present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
+
 const YAML::Node child_of(const YAML::Node& map, const char* key) {
   return map.IsMap() ? map[key] : YAML::Node();
 }
 
-void read_run(Reader& in, const YAML::Node& node, RunSection& run, const std::string& config_path) {
-  if (!node.IsDefined()) return;
+void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
+  if (!present(node)) return;
   if (!in.check_keys(node, "run",
                      {"output_dir", "seed", "end_time", "time_steps", "dt", "output_interval",
                       "checkpoint_interval"}))
@@ -435,14 +440,13 @@ void read_run(Reader& in, const YAML::Node& node, RunSection& run, const std::st
   if (auto n = node["checkpoint_interval"])
     if (auto v = in.integer(n, "run.checkpoint_interval", {}, 1u << 30))
       run.checkpoint_interval = *v;
-  (void)config_path;
 }
 
 const std::vector<std::string> kFaceNames{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
 
 void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain) {
   domain.faces = boundary_preset(domain.boundary);
-  if (!node.IsDefined()) return;
+  if (!present(node)) return;
   if (!in.check_keys(node, "domain", {"size", "divisions", "boundary"})) return;
   if (auto n = node["size"])
     if (auto v = in.numbers(n, "domain.size", 3, kPositive))
@@ -516,8 +520,9 @@ std::optional<std::string> resolve_program(const std::string& name, const std::s
 void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
                  const std::string& default_program, LaunchConfig& launch,
                  const LoadOptions& options, const std::string& config_path) {
-  YAML::Node command_node;
-  if (node.IsDefined() &&
+  YAML::Node command_node(YAML::NodeType::Undefined);
+  bool has_command = false;
+  if (present(node) &&
       in.check_keys(node, path,
                     {"command", "endpoint", "bind", "silence_timeout", "call_timeout",
                      "start_timeout", "heartbeat_interval"})) {
@@ -541,7 +546,9 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
         }
       }
     }
-    if ((command_node = node["command"])) {
+    if (present(node["command"])) {
+      has_command = true;
+      command_node.reset(node["command"]);
       if (command_node.IsScalar()) {
         launch.command = {command_node.Scalar()};
       } else if (command_node.IsSequence() && command_node.size() > 0) {
@@ -565,7 +572,7 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
     }
     if (launch.heartbeat_interval >= launch.silence_timeout)
       in.fail(path + ".heartbeat_interval", node, "must be shorter than silence_timeout");
-    if (!launch.endpoint.empty() && (command_node || !launch.bind.empty())) {
+    if (!launch.endpoint.empty() && (has_command || !launch.bind.empty())) {
       in.fail(path + ".endpoint", node["endpoint"],
               "connect to an endpoint or spawn a command (with bind), not both");
       return;
@@ -580,8 +587,7 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
   if (auto program = resolve_program(launch.command[0], options.program_dir, config_path)) {
     launch.command[0] = *program;
   } else {
-    const YAML::Node where = command_node ? command_node : node;
-    in.fail(path + ".command", where,
+    in.fail(path + ".command", has_command ? command_node : node,
             "executable '" + launch.command[0] + "' not found" +
                 (launch.command[0].find('/') == std::string::npos
                      ? " next to angio-run (" + options.program_dir + ") or on PATH"
@@ -591,7 +597,7 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
 
 void read_service(Reader& in, const YAML::Node& node, const char* name, pb::Message* section,
                   LaunchConfig& launch, const LoadOptions& options, const std::string& path) {
-  if (node.IsDefined()) in.read_message(node, name, section, {"launch"});
+  if (present(node)) in.read_message(node, name, section, {"launch"});
   read_launch(in, child_of(node, "launch"), std::string(name) + ".launch",
               std::string("angio-") + name, launch, options, path);
 }
@@ -618,7 +624,9 @@ void check_consistency(Reader& in, const YAML::Node& root, const RunConfig& c) {
 
 // --- emitting --------------------------------------------------------------------------------
 
-void emit_message(YAML::Emitter& out, const pb::Message& message, const std::string& path) {
+// `extra` adds keys that are not protocol fields (launch) before the map closes.
+void emit_message(YAML::Emitter& out, const pb::Message& message, const std::string& path,
+                  const std::function<void()>& extra = {}) {
   const pb::Descriptor* d = message.GetDescriptor();
   const pb::Reflection* r = message.GetReflection();
   out << YAML::BeginMap;
@@ -647,9 +655,9 @@ void emit_message(YAML::Emitter& out, const pb::Message& message, const std::str
       default: out << YAML::Null;
     }
   }
+  if (extra) extra();
+  out << YAML::EndMap;
 }
-
-void emit_end_map(YAML::Emitter& out) { out << YAML::EndMap; }
 
 void emit_launch(YAML::Emitter& out, const LaunchConfig& l) {
   out << YAML::Key << "launch" << YAML::Value << YAML::BeginMap;
@@ -715,15 +723,14 @@ std::string emit(const RunConfig& c, bool full) {
   emit_run_and_domain(out, c, full);
   out << YAML::Key << "density_scale" << YAML::Value;
   emit_message(out, c.density_scale, "density_scale");
-  emit_end_map(out);
   out << YAML::Key << "growth" << YAML::Value;
-  emit_message(out, c.growth, "growth");
-  if (full) emit_launch(out, c.growth_launch);
-  emit_end_map(out);
+  emit_message(out, c.growth, "growth", [&] {
+    if (full) emit_launch(out, c.growth_launch);
+  });
   out << YAML::Key << "mechanics" << YAML::Value;
-  emit_message(out, c.mechanics, "mechanics");
-  if (full) emit_launch(out, c.mechanics_launch);
-  emit_end_map(out);
+  emit_message(out, c.mechanics, "mechanics", [&] {
+    if (full) emit_launch(out, c.mechanics_launch);
+  });
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
@@ -778,9 +785,10 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   c.mechanics = protocol::default_mechanics_config();
   c.run.output_dir = "runs/" + fs::path(path).stem().string();
   if (in.check_keys(root, "", {"run", "domain", "density_scale", "growth", "mechanics"})) {
-    read_run(in, root["run"], c.run, path);
+    read_run(in, root["run"], c.run);
     read_domain(in, root["domain"], c.domain);
-    if (auto n = root["density_scale"]) in.read_message(n, "density_scale", &c.density_scale);
+    if (present(root["density_scale"]))
+      in.read_message(root["density_scale"], "density_scale", &c.density_scale);
     read_service(in, root["growth"], "growth", &c.growth, c.growth_launch, options, path);
     read_service(in, root["mechanics"], "mechanics", &c.mechanics, c.mechanics_launch, options,
                  path);

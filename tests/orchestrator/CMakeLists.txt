@@ -1,1 +1,34 @@
-# tests of orchestrator
+# Orchestrator tests: config, supervision and VTK output as unit tests; whole runs of angio-run
+# (with the fake service, and with the real services once they are built) as e2e tests.
+angio_add_test(orchestrator_unit_tests
+  SOURCES config_test.cpp child_process_test.cpp vtk_writer_test.cpp
+  LIBS angio::orchestrator)
+target_compile_definitions(orchestrator_unit_tests PRIVATE
+  ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  ANGIO_CHECK_VTK="${CMAKE_CURRENT_SOURCE_DIR}/check_vtk.py")
+
+# A scriptable stand-in service (crash, hang, error, sleep on demand) on the real service host.
+add_executable(angio_fake_service fake_service.cpp)
+target_link_libraries(angio_fake_service PRIVATE angio::protocol)
+
+angio_add_test(orchestrator_e2e_tests
+  SOURCES run_e2e_test.cpp netns_e2e_test.cpp e2e_support.cpp
+  LIBS angio::orchestrator
+  LABEL e2e TIMEOUT 120)
+add_dependencies(orchestrator_e2e_tests angio-run angio_fake_service)
+set(_e2e_defs
+  ANGIO_RUN_EXE="$<TARGET_FILE:angio-run>"
+  ANGIO_FAKE_SERVICE="$<TARGET_FILE:angio_fake_service>"
+  ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  ANGIO_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
+  ANGIO_CHECK_VTK="${CMAKE_CURRENT_SOURCE_DIR}/check_vtk.py")
+# The real services, as far as they exist in this build.
+if(TARGET angio-growth)
+  add_dependencies(orchestrator_e2e_tests angio-growth)
+  list(APPEND _e2e_defs ANGIO_GROWTH_EXE="$<TARGET_FILE:angio-growth>")
+endif()
+if(TARGET angio-mechanics)
+  add_dependencies(orchestrator_e2e_tests angio-mechanics)
+  list(APPEND _e2e_defs ANGIO_MECHANICS_EXE="$<TARGET_FILE:angio-mechanics>")
+endif()
+target_compile_definitions(orchestrator_e2e_tests PRIVATE ${_e2e_defs})

@@ -1,0 +1,74 @@
+// angio-run CONFIG.yaml [--set key.path=value]... [--dry-run] [--quiet | --progress json]
+// Reads and validates the config (exit 2 on any problem, nothing created), then runs the
+// co-simulation (exit 0 completed, 3 failed, 130 interrupted). See docs/orchestrator.md.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "orchestrator/config/run_config.hpp"
+#include "orchestrator/session/session.hpp"
+#include "orchestrator/supervision/interrupt.hpp"
+
+namespace {
+
+std::string program_dir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.parent_path().string();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace angio::orchestrator;
+  CLI::App app{"angio-run: co-simulation of angiogenesis in a collagen gel (growth + mechanics)"};
+  std::string config_path;
+  std::vector<std::string> overrides;
+  bool dry_run = false, quiet = false;
+  std::string progress = "text";
+  app.add_option("config", config_path, "run configuration (YAML)")->required();
+  app.add_option("--set", overrides, "override a config value: key.path=value (repeatable)")
+      ->allow_extra_args(false)
+      ->take_all();
+  app.add_flag("--dry-run", dry_run, "validate, print the resolved config and exit");
+  app.add_flag("-q,--quiet", quiet, "no progress output (errors only)");
+  app.add_option("--progress", progress, "progress format on stderr")
+      ->check(CLI::IsMember({"text", "json", "quiet"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitConfigError;
+  }
+
+  RunConfig config;
+  try {
+    LoadOptions options;
+    options.overrides = overrides;
+    options.program_dir = program_dir();
+    config = load_config(config_path, options);
+  } catch (const ConfigError& e) {
+    for (const auto& p : e.problems()) std::fprintf(stderr, "%s\n", p.c_str());
+    std::fprintf(stderr, "angio-run: %zu problem%s in the configuration; nothing was started\n",
+                 e.problems().size(), e.problems().size() == 1 ? "" : "s");
+    return kExitConfigError;
+  }
+  if (dry_run) {
+    std::cout << resolved_yaml(config);
+    return kExitCompleted;
+  }
+
+  SessionOptions options;
+  options.progress = quiet || progress == "quiet" ? ProgressMode::kQuiet
+                     : progress == "json"         ? ProgressMode::kJson
+                                                  : ProgressMode::kText;
+  install_interrupt_handlers();
+  try {
+    return run_session(config, options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "angio-run: %s\n", e.what());
+    return kExitConfigError;
+  }
+}

@@ -1,0 +1,71 @@
+#include "orchestrator/output/run_directory.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace angio::orchestrator {
+
+namespace fs = std::filesystem;
+
+RunDirectory RunDirectory::create(const std::string& final_path) {
+  if (final_path.empty()) throw std::runtime_error("empty run directory path");
+  const std::string partial = final_path + ".partial";
+  std::error_code ec;
+  if (fs::exists(final_path, ec))
+    throw std::runtime_error(final_path + ": run directory exists already (choose another "
+                             "run.output_dir or remove it)");
+  if (fs::exists(partial, ec))
+    throw std::runtime_error(partial + ": exists (a run that was killed, or one still running)");
+  const fs::path parent = fs::path(final_path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  if (!fs::create_directory(partial, ec))
+    throw std::runtime_error(partial + ": cannot create: " + ec.message());
+  return RunDirectory(final_path, partial);
+}
+
+void RunDirectory::write_text(const std::string& name, const std::string& text) const {
+  std::ofstream out(file(name), std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(file(name) + ": cannot write");
+}
+
+void RunDirectory::finish(const std::string& status, const std::string& reason,
+                          nlohmann::json summary) {
+  if (finished_) return;
+  finished_ = true;
+  summary["status"] = status;
+  summary["reason"] = reason;
+  write_text("summary.json", summary.dump(2) + "\n");
+  if (status == "failed") write_text("FAILED", reason + "\n");
+  if (status == "interrupted") write_text("INTERRUPTED", reason + "\n");
+  std::error_code ec;
+  fs::rename(partial_, final_, ec);
+  if (ec) throw std::runtime_error("cannot rename " + partial_ + " to " + final_ + ": " + ec.message());
+  partial_ = final_;
+}
+
+const char* StatsTable::header() {
+  return "step,time,tips,stress_sprouts,segments,length,branch_points,anastomoses,phi,"
+         "exx,eyy,ezz,newton_iterations,growth_compute_s,growth_wait_s,mechanics_compute_s,"
+         "mechanics_wait_s,wall_s";
+}
+
+StatsTable::StatsTable(const std::string& path) : out_(path) {
+  if (!out_) throw std::runtime_error(path + ": cannot write");
+  out_ << header() << "\n";
+  out_.flush();
+}
+
+void StatsTable::add(const StepStats& r) {
+  char line[1024];
+  std::snprintf(line, sizeof line,
+                "%u,%.10g,%u,%u,%u,%.10g,%u,%u,%.10g,%.10g,%.10g,%.10g,%u,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+                r.step, r.time, r.tips, r.stress_sprouts, r.segments, r.length, r.branch_points,
+                r.anastomoses, r.phi, r.exx, r.eyy, r.ezz, r.newton_iterations, r.growth_compute,
+                r.growth_wait, r.mechanics_compute, r.mechanics_wait, r.wall);
+  out_ << line;
+  out_.flush();
+}
+
+}  // namespace angio::orchestrator

@@ -1,0 +1,67 @@
+#pragma once
+// The run directory a researcher opens (docs/orchestrator.md#run-directory).
+//
+// create() makes DIR.partial (DIR and DIR.partial must not exist yet: a run never overwrites
+// another one). While the run goes, everything is written there. finish() writes summary.json,
+// adds a FAILED or INTERRUPTED file with the reason when the status is not "completed", and renames
+// DIR.partial to DIR. A directory still called DIR.partial is a run whose angio-run was killed
+// outright. Throws std::runtime_error with the path on I/O failure.
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace angio::orchestrator {
+
+class RunDirectory {
+ public:
+  static RunDirectory create(const std::string& final_path);
+
+  const std::string& path() const { return partial_; }  // where files go while running
+  const std::string& final_path() const { return final_; }
+  std::string file(const std::string& name) const { return partial_ + "/" + name; }
+  void write_text(const std::string& name, const std::string& text) const;
+
+  // status: "completed", "failed" or "interrupted"; summary gets "status" and "reason" added.
+  void finish(const std::string& status, const std::string& reason, nlohmann::json summary);
+  bool finished() const { return finished_; }
+
+ private:
+  RunDirectory(std::string final_path, std::string partial)
+      : final_(std::move(final_path)), partial_(std::move(partial)) {}
+  std::string final_;
+  std::string partial_;
+  bool finished_ = false;
+};
+
+// stats.csv: one row per step, flushed per row so a failed run keeps its rows.
+struct StepStats {
+  std::uint32_t step = 0;
+  double time = 0;
+  std::uint32_t tips = 0;
+  std::uint32_t stress_sprouts = 0;
+  std::uint32_t segments = 0;
+  double length = 0;
+  std::uint32_t branch_points = 0;
+  std::uint32_t anastomoses = 0;
+  double phi = 0;
+  double exx = 0, eyy = 0, ezz = 0;
+  std::uint32_t newton_iterations = 0;
+  double growth_compute = 0, growth_wait = 0;
+  double mechanics_compute = 0, mechanics_wait = 0;
+  double wall = 0;
+};
+
+class StatsTable {
+ public:
+  explicit StatsTable(const std::string& path);
+  void add(const StepStats& row);
+  static const char* header();
+
+ private:
+  std::ofstream out_;
+};
+
+}  // namespace angio::orchestrator

@@ -1,0 +1,69 @@
+#include "orchestrator/session/frames.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace angio::orchestrator {
+
+namespace {
+
+template <typename Field>
+void add_if_sized(std::vector<VtkArray>& arrays, const char* name, int components,
+                  const Field& field, std::size_t count) {
+  if (field.size() == 0 || static_cast<std::size_t>(field.size()) != count * components) return;
+  arrays.push_back({name, components, std::vector<double>(field.begin(), field.end())});
+}
+
+std::string frame_name(const char* stem, std::size_t index, const char* ext) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%s_%04zu.%s", stem, index, ext);
+  return buffer;
+}
+
+}  // namespace
+
+FrameWriter::FrameWriter(std::string run_dir, const geometry::HexMesh& mesh)
+    : dir_(std::move(run_dir)),
+      nodes_(mesh.node_count()),
+      elements_(mesh.element_count()),
+      mesh_series_(dir_ + "/mesh.pvd"),
+      vessel_series_(dir_ + "/vessels.pvd") {
+  std::filesystem::create_directories(dir_ + "/frames");
+  for (const auto& x : mesh.nodes) points_.insert(points_.end(), {x[0], x[1], x[2]});
+  for (const auto& e : mesh.elements) cells_.insert(cells_.end(), e.begin(), e.end());
+}
+
+void FrameWriter::write(double time, const v1::GrowthReply& growth,
+                        const v1::MechanicsReply& mechanics) {
+  const std::size_t index = mesh_series_.size();
+  std::vector<VtkArray> point_data, cell_data;
+  const auto& k = mechanics.kinematics();
+  add_if_sized(point_data, "displacement", 3, k.displacement(), nodes_);
+  add_if_sized(point_data, "J", 1, k.jacobian(), nodes_);
+  add_if_sized(point_data, "rho", 1, growth.density(), nodes_);
+  add_if_sized(point_data, "fibril_direction", 3, growth.fibril_direction(), nodes_);
+  add_if_sized(cell_data, "phi", 1, growth.phi(), elements_);
+  add_if_sized(cell_data, "J", 1, mechanics.element_jacobian(), elements_);
+  add_if_sized(cell_data, "active_stress_magnitude", 1, mechanics.active_stress_magnitude(),
+               elements_);
+  const std::string mesh_file = "frames/" + frame_name("mesh", index, "vtu");
+  write_vtu(dir_ + "/" + mesh_file, time, points_, cells_, point_data, cell_data);
+
+  const auto& net = growth.network();
+  const std::vector<double> points(net.points().begin(), net.points().end());
+  const std::vector<std::uint32_t> segments(net.segments().begin(), net.segments().end());
+  const std::size_t n_segments = segments.size() / 2;
+  std::vector<VtkArray> segment_data;
+  add_if_sized(segment_data, "vessel_id", 1, net.vessel_id(), n_segments);
+  add_if_sized(segment_data, "age", 1, net.age(), n_segments);
+  add_if_sized(segment_data, "angle_to_x_deg", 1, net.angle_to_x_deg(), n_segments);
+  const std::string vessel_file = "frames/" + frame_name("vessels", index, "vtp");
+  write_vtp(dir_ + "/" + vessel_file, time, points, segments, {}, segment_data);
+
+  mesh_series_.add(time, mesh_file);
+  vessel_series_.add(time, vessel_file);
+  mesh_series_.write();
+  vessel_series_.write();
+}
+
+}  // namespace angio::orchestrator

@@ -1,0 +1,35 @@
+#pragma once
+// Output frames: turns the latest replies into mesh_NNNN.vtu and vessels_NNNN.vtp and keeps the
+// two .pvd time series up to date. Frame 0 is the initial state (after the no-load solve).
+//
+// Mesh fields come from the last MechanicsReply (displacement, J per node and per element,
+// active-stress magnitude) and the last GrowthReply (φ per element, ρ per node, fibril direction
+// when included). Arrays a service did not send, or sent with the wrong size, are left out of
+// the file rather than guessed. The vessel network is in the current configuration.
+#include <string>
+
+#include "geometry/hex_mesh.hpp"
+#include "orchestrator/output/vtk_writer.hpp"
+#include "protocol/envelope.hpp"
+
+namespace angio::orchestrator {
+
+namespace v1 = ::angiocosim::v1;
+
+class FrameWriter {
+ public:
+  FrameWriter(std::string run_dir, const geometry::HexMesh& mesh);
+  // Writes frame `index` at `time` and rewrites mesh.pvd / vessels.pvd.
+  void write(double time, const v1::GrowthReply& growth, const v1::MechanicsReply& mechanics);
+  std::size_t frames() const { return mesh_series_.size(); }
+
+ private:
+  std::string dir_;
+  std::vector<double> points_;
+  std::vector<std::uint32_t> cells_;
+  std::size_t nodes_, elements_;
+  PvdCollection mesh_series_;
+  PvdCollection vessel_series_;
+};
+
+}  // namespace angio::orchestrator

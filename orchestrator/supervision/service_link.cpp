@@ -1,0 +1,121 @@
+#include "orchestrator/supervision/service_link.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "orchestrator/supervision/interrupt.hpp"
+#include "protocol/transport.hpp"
+
+namespace angio::orchestrator {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string seconds_text(double s) {
+  std::ostringstream out;
+  out.precision(3);
+  out << s;
+  return out.str();
+}
+}  // namespace
+
+ServiceLink::ServiceLink(std::string name, LaunchConfig launch, std::string log_dir,
+                         std::string socket_dir)
+    : name_(std::move(name)),
+      launch_(std::move(launch)),
+      log_dir_(std::move(log_dir)),
+      socket_dir_(std::move(socket_dir)) {}
+
+ServiceLink::~ServiceLink() {
+  // The client's socket must close before the context it lives in; the child must not outlive us.
+  client_.reset();
+  if (child_) child_->terminate(1.0);
+}
+
+std::string ServiceLink::describe() const {
+  if (child_) return name_ + " service (pid " + std::to_string(child_->pid()) + ")";
+  if (!endpoint_.empty()) return name_ + " service at " + endpoint_;
+  return name_ + " service";
+}
+
+void ServiceLink::spawn() {
+  if (launch_.connect()) {
+    endpoint_ = launch_.endpoint;
+    return;
+  }
+  const std::string bind =
+      launch_.bind.empty() ? "ipc://" + socket_dir_ + "/" + name_ + ".sock" : launch_.bind;
+  endpoint_file_ = socket_dir_ + "/" + name_ + ".endpoint";
+  std::vector<std::string> argv = launch_.command;
+  argv.insert(argv.end(), {"--bind", bind, "--endpoint-file", endpoint_file_, "--heartbeat",
+                           seconds_text(launch_.heartbeat_interval)});
+  try {
+    child_ = std::make_unique<ChildProcess>(argv, log_dir_ + "/" + name_ + ".log");
+  } catch (const std::exception& e) {
+    throw ServiceFailure(name_, std::string("could not be started: ") + e.what());
+  }
+}
+
+std::string ServiceLink::wait_for_endpoint_file(const std::string& path) {
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    check_alive();
+    std::ifstream in(path);
+    std::string text;
+    if (in && std::getline(in, text)) {
+      while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+      try {
+        protocol::check_endpoint(text);
+        return text;
+      } catch (const std::invalid_argument&) {
+        // Half-written: read again.
+      }
+    }
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (waited > launch_.start_timeout)
+      throw ServiceFailure(name_, "did not publish its endpoint within " +
+                                      seconds_text(launch_.start_timeout) + " s (log: " +
+                                      child_->log_path() + ")");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+void ServiceLink::connect(zmq::context_t& context, const std::string& run_id) {
+  if (child_) endpoint_ = wait_for_endpoint_file(endpoint_file_);
+  protocol::ClientOptions options;
+  options.endpoint = endpoint_;
+  options.channel = name_;
+  options.silence_timeout_seconds = launch_.silence_timeout;
+  options.call_timeout_seconds = launch_.call_timeout;
+  client_ = std::make_unique<protocol::ServiceClient>(context, options, run_id);
+}
+
+void ServiceLink::check_alive() {
+  if (interrupt_requested())
+    throw Interrupted(std::string("interrupted by signal ") + std::to_string(interrupt_signal()));
+  if (!child_) return;
+  if (auto status = child_->poll()) {
+    std::string cause = status->describe();
+    const std::string tail = child_->log_tail(3);
+    if (!tail.empty()) cause += "; last log lines:\n" + tail;
+    throw ServiceFailure(name_, cause);
+  }
+}
+
+void ServiceLink::stop(const std::string& reason, bool service_is_healthy) {
+  if (stopped_) return;
+  stopped_ = true;
+  const bool alive = !child_ || child_->running();
+  if (client_ && alive && service_is_healthy) client_->shutdown(reason, 2.0);
+  if (child_) {
+    // A clean Shutdown makes the child exit by itself; give it a moment before signals.
+    if (service_is_healthy) child_->wait_for(2.0);
+    child_->terminate(2.0);
+  }
+}
+
+}  // namespace angio::orchestrator

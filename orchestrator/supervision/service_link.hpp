@@ -1,0 +1,68 @@
+#pragma once
+// One service as the session sees it: how it was reached (spawned child or remote endpoint), the
+// ServiceClient that talks to it, and how it is stopped. Call order:
+//   ServiceLink(...) -> spawn() [spawn mode only] -> connect() -> call()* -> stop()
+// Every failure reaches the session as ServiceFailure with a message that names the service and
+// its cause; the session adds the step and the request kind.
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "orchestrator/config/run_config.hpp"
+#include "orchestrator/supervision/child_process.hpp"
+#include "protocol/service_client.hpp"
+
+namespace angio::orchestrator {
+
+// A service that died, hung, or answered with an error; what() is the cause ("killed by signal 9").
+class ServiceFailure : public std::runtime_error {
+ public:
+  ServiceFailure(std::string service, const std::string& cause)
+      : std::runtime_error(cause), service_(std::move(service)) {}
+  const std::string& service() const { return service_; }
+
+ private:
+  std::string service_;
+};
+
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ServiceLink {
+ public:
+  // `name` is "growth" or "mechanics"; logs go to log_dir/NAME.log, ipc sockets to socket_dir.
+  ServiceLink(std::string name, LaunchConfig launch, std::string log_dir, std::string socket_dir);
+  ~ServiceLink();
+
+  const std::string& name() const { return name_; }
+  // "mechanics service (pid 1234)" or "mechanics service at tcp://10.0.0.2:5601".
+  std::string describe() const;
+  ChildProcess* child() { return child_.get(); }
+  const std::string& endpoint() const { return endpoint_; }
+
+  void spawn();  // starts the child; returns at once (connect() waits for its endpoint)
+  void connect(zmq::context_t& context, const std::string& run_id);
+  protocol::ServiceClient& client() { return *client_; }
+
+  // Throws ServiceFailure when the child has exited, Interrupted on SIGINT/SIGTERM.
+  void check_alive();
+  // Best-effort Shutdown (when the service can still answer), then terminate the child.
+  void stop(const std::string& reason, bool service_is_healthy);
+
+ private:
+  std::string wait_for_endpoint_file(const std::string& path);
+
+  std::string name_;
+  LaunchConfig launch_;
+  std::string log_dir_;
+  std::string socket_dir_;
+  std::string endpoint_;
+  std::string endpoint_file_;
+  std::unique_ptr<ChildProcess> child_;
+  std::unique_ptr<protocol::ServiceClient> client_;
+  bool stopped_ = false;
+};
+
+}  // namespace angio::orchestrator

@@ -1,0 +1,217 @@
+// The config reader: defaults, every kind of error with its file:line:column, --set overrides,
+// the resolved config round trip, and the run id.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "orchestrator/config/run_config.hpp"
+#include "protocol/defaults.hpp"
+
+namespace fs = std::filesystem;
+using namespace angio::orchestrator;
+
+namespace {
+
+class ConfigTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("angio-config-test-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    // Stand-ins for the service executables next to "angio-run".
+    for (const char* name : {"angio-growth", "angio-mechanics"}) {
+      const auto p = dir_ / name;
+      std::ofstream(p) << "#!/bin/sh\n";
+      fs::permissions(p, fs::perms::owner_all);
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& text) {
+    const auto p = dir_ / "run.yaml";
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  RunConfig load(const std::string& text, std::vector<std::string> overrides = {}) {
+    LoadOptions o;
+    o.overrides = std::move(overrides);
+    o.program_dir = dir_.string();
+    return load_config(write(text), o);
+  }
+  // The problems of a config that must fail.
+  std::vector<std::string> problems(const std::string& text, std::vector<std::string> overrides = {}) {
+    try {
+      load(text, std::move(overrides));
+    } catch (const ConfigError& e) {
+      return e.problems();
+    }
+    ADD_FAILURE() << "config was accepted:\n" << text;
+    return {};
+  }
+  std::string path() const { return (dir_ / "run.yaml").string(); }
+  fs::path dir_;
+};
+
+TEST_F(ConfigTest, EmptyConfigIsTheModelDefaults) {
+  const RunConfig c = load("{}\n");
+  EXPECT_EQ(c.domain.divisions, (std::array<int, 3>{28, 7, 4}));
+  EXPECT_EQ(c.domain.faces.at("x_min"), v1::FIXED);  // LAC by default
+  EXPECT_EQ(c.domain.faces.at("y_min"), v1::FREE);
+  EXPECT_EQ(c.domain.faces.at("z_max"), v1::SYMMETRY);
+  EXPECT_EQ(c.growth.branch_rate(), angio::protocol::default_growth_config().branch_rate());
+  EXPECT_EQ(c.mechanics.active_stress().decay(),
+            angio::protocol::default_mechanics_config().active_stress().decay());
+  EXPECT_EQ(c.growth_launch.command.at(0), (dir_ / "angio-growth").string());
+  EXPECT_FALSE(c.mechanics_launch.connect());
+  EXPECT_EQ(step_times(c.run).size(), 46u);  // the published schedule to 6 days
+}
+
+TEST_F(ConfigTest, ValuesOverlayDefaultsAndDensityScaleGoesToBoth) {
+  const RunConfig c = load(
+      "growth:\n  branch_rate: 0.25\n  growth_curve: {amplitude: 1000}\n"
+      "mechanics:\n  matrix: {youngs_modulus: 2.0e-5}\n  active_stress: {decay: 0.002}\n"
+      "density_scale: {reference_density: 2.5}\n");
+  EXPECT_DOUBLE_EQ(c.growth.branch_rate(), 0.25);
+  EXPECT_DOUBLE_EQ(c.growth.growth_curve().amplitude(), 1000);
+  EXPECT_DOUBLE_EQ(c.growth.growth_curve().width(),
+                   angio::protocol::default_growth_config().growth_curve().width());
+  EXPECT_DOUBLE_EQ(c.mechanics.matrix().youngs_modulus(), 2.0e-5);
+  EXPECT_DOUBLE_EQ(c.mechanics.active_stress().decay(), 0.002);
+  EXPECT_DOUBLE_EQ(c.growth.density_scale().reference_density(), 2.5);
+  EXPECT_DOUBLE_EQ(c.mechanics.active_stress().density_scale().reference_density(), 2.5);
+}
+
+TEST_F(ConfigTest, UnknownKeyNamesLineColumnAndAllowedKeys) {
+  const auto p = problems("growth:\n  branch_rate: 0.1\n  brnach_rate: 0.2\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].rfind(path() + ":3:3: growth.brnach_rate: unknown key; allowed: ", 0), 0u) << p[0];
+  EXPECT_NE(p[0].find("branch_rate"), std::string::npos);
+}
+
+TEST_F(ConfigTest, WrongTypeIsReported) {
+  const auto p = problems("run:\n  seed: many\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], path() + ":2:9: run.seed: must be a non-negative integer (got 'many')");
+  const auto q = problems("mechanics:\n  solver:\n    line_search: sometimes\n");
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_EQ(q[0], path() + ":3:18: mechanics.solver.line_search: must be true or false (got 'sometimes')");
+}
+
+TEST_F(ConfigTest, OutOfRangeIsReported) {
+  const auto p = problems("growth:\n  initial_branch_probability: 1.5\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], path() + ":2:31: growth.initial_branch_probability: must be in [0, 1] (got 1.5)");
+  const auto q = problems("domain:\n  divisions: [4, 0, 2]\n");
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_NE(q[0].find(":2:18: domain.divisions[1]: must be in [1, 4096] (got 0)"), std::string::npos) << q[0];
+}
+
+TEST_F(ConfigTest, MissingExecutableIsReported) {
+  const auto p = problems("mechanics:\n  launch:\n    command: [./no-such-backend, --fast]\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], path() + ":3:14: mechanics.launch.command: executable './no-such-backend' not found");
+}
+
+TEST_F(ConfigTest, EveryProblemIsCollected) {
+  const auto p = problems("run: {end_time: -1}\ngrowth: {vessel_radius: 0, colour: red}\n");
+  EXPECT_EQ(p.size(), 3u);
+}
+
+TEST_F(ConfigTest, BadEnumListsAllowedValues) {
+  const auto p = problems("growth: {fibril_update: sometimes}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("allowed: total_deformation, compounding"), std::string::npos) << p[0];
+}
+
+TEST_F(ConfigTest, YamlSyntaxErrorHasItsPosition) {
+  const auto p = problems("growth: {branch_rate: 0.1\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].rfind(path() + ":", 0), 0u);
+  EXPECT_NE(p[0].find("(yaml)"), std::string::npos);
+}
+
+TEST_F(ConfigTest, OverridesApplyBeforeValidation) {
+  const RunConfig c = load("growth: {branch_rate: 0.1}\n",
+                           {"growth.branch_rate=0.3", "domain.divisions=[4,2,2]",
+                            "mechanics.launch.endpoint=tcp://127.0.0.1:5999", "run.seed=42"});
+  EXPECT_DOUBLE_EQ(c.growth.branch_rate(), 0.3);
+  EXPECT_EQ(c.domain.divisions, (std::array<int, 3>{4, 2, 2}));
+  EXPECT_TRUE(c.mechanics_launch.connect());
+  EXPECT_EQ(c.mechanics_launch.endpoint, "tcp://127.0.0.1:5999");
+  EXPECT_EQ(c.run.seed, 42u);
+}
+
+TEST_F(ConfigTest, OverrideErrorsNameTheOverride) {
+  auto p = problems("{}\n", {"growth.no_such_key=1"});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].rfind("--set:growth.no_such_key: unknown key; allowed: ", 0), 0u) << p[0];
+  p = problems("{}\n", {"growth.branch_rate=-2"});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], "--set:growth.branch_rate: must be >= 0 (got -2)");
+  p = problems("run: {seed: 1}\n", {"run.seed.x=1"});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], "--set:run.seed.x: run.seed is not a section");
+  p = problems("{}\n", {"novalue"});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], "--set:novalue: expected key.path=value");
+}
+
+TEST_F(ConfigTest, ConnectAndSpawnAreExclusive) {
+  const auto p = problems("mechanics:\n  launch: {endpoint: 'tcp://127.0.0.1:1', command: [angio-mechanics]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("not both"), std::string::npos);
+  const auto q = problems("growth:\n  launch: {endpoint: 'http://x'}\n");
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_NE(q[0].find("growth.launch.endpoint"), std::string::npos);
+}
+
+TEST_F(ConfigTest, PresetsAndExplicitBoundaries) {
+  EXPECT_EQ(load("domain: {boundary: SAC}\n").domain.faces.at("y_min"), v1::FIXED);
+  const auto unc = load("domain: {boundary: UNC}\n").domain.faces;
+  for (const auto& [face, kind] : unc) EXPECT_NE(kind, v1::FIXED) << face;
+  const RunConfig c = load("domain:\n  boundary: {z_min: fixed, x_max: symmetry}\n");
+  EXPECT_EQ(c.domain.boundary, "explicit");
+  EXPECT_EQ(c.domain.faces.at("z_min"), v1::FIXED);
+  EXPECT_EQ(c.domain.faces.at("x_max"), v1::SYMMETRY);
+  EXPECT_EQ(c.domain.faces.at("y_max"), v1::FREE);
+  const auto p = problems("domain: {boundary: XYZ}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("unknown preset 'XYZ'"), std::string::npos);
+}
+
+TEST_F(ConfigTest, ResolvedConfigRoundTrips) {
+  const RunConfig a = load(
+      "run: {seed: 3, time_steps: fixed, dt: 0.25, end_time: 2}\n"
+      "domain: {boundary: {x_min: fixed}}\ngrowth: {branch_rate: 0.1234567890123}\n");
+  const std::string text = resolved_yaml(a);
+  const RunConfig b = load(text);
+  EXPECT_EQ(resolved_yaml(b), text);
+  EXPECT_EQ(make_run_id(a), make_run_id(b));
+  EXPECT_DOUBLE_EQ(b.growth.branch_rate(), 0.1234567890123);
+  EXPECT_EQ(step_times(b.run).size(), 8u);
+}
+
+TEST_F(ConfigTest, RunIdFollowsPhysicsNotOutputDir) {
+  const std::string base = "growth: {branch_rate: 0.1}\n";
+  EXPECT_EQ(make_run_id(load(base, {"run.output_dir=a"})), make_run_id(load(base, {"run.output_dir=b"})));
+  EXPECT_NE(make_run_id(load(base)), make_run_id(load(base, {"run.seed=2"})));
+  EXPECT_NE(make_run_id(load(base)), make_run_id(load(base, {"growth.branch_rate=0.2"})));
+  EXPECT_EQ(make_run_id(load(base)).size(), 16u);
+}
+
+TEST_F(ConfigTest, ShippedConfigsAreValid) {
+  LoadOptions o;
+  o.program_dir = dir_.string();
+  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml"}) {
+    const std::string p = std::string(ANGIO_CONFIG_DIR) + "/" + name;
+    RunConfig c;
+    ASSERT_NO_THROW(c = load_config(p, o)) << p;
+    if (std::string(name) != "small.yaml") {
+      EXPECT_EQ(c.domain.divisions[0] * c.domain.divisions[1] * c.domain.divisions[2], 784);
+      EXPECT_EQ(step_times(c.run).size(), 46u);
+    }
+  }
+}
+
+}  // namespace

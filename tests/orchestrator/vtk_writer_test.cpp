@@ -1,0 +1,110 @@
+// VTK XML output, checked by an independent reader (check_vtk.py: Python's XML parser, base64
+// and struct) that parses the files back: structure, array sizes, values and time values.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "geometry/hex_mesh.hpp"
+#include "orchestrator/output/vtk_writer.hpp"
+#include "orchestrator/session/frames.hpp"
+
+namespace fs = std::filesystem;
+using namespace angio::orchestrator;
+
+namespace {
+
+std::string run_checker(const std::string& dir, const std::string& args, int& status) {
+  const std::string cmd = std::string("/usr/bin/python3 ") + ANGIO_CHECK_VTK + " " + dir + " " + args + " 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, p)) out.append(buffer, n);
+  status = ::pclose(p);
+  return out;
+}
+
+TEST(Base64, MatchesRfc4648Vectors) {
+  auto enc = [](const std::string& s) {
+    return base64_encode(reinterpret_cast<const unsigned char*>(s.data()), s.size());
+  };
+  EXPECT_EQ(enc(""), "");
+  EXPECT_EQ(enc("f"), "Zg==");
+  EXPECT_EQ(enc("fo"), "Zm8=");
+  EXPECT_EQ(enc("foo"), "Zm9v");
+  EXPECT_EQ(enc("foob"), "Zm9vYg==");
+  EXPECT_EQ(enc("foobar"), "Zm9vYmFy");
+}
+
+TEST(VtkWriter, RejectsArraysOfTheWrongSize) {
+  EXPECT_THROW(write_vtu("/tmp/never.vtu", 0, {0, 0, 0}, {}, {{"u", 3, {1, 2}}}, {}),
+               std::invalid_argument);
+  EXPECT_THROW(write_vtp("/tmp/never.vtp", 0, {0, 0, 0}, {0, 1}, {}, {}), std::invalid_argument);
+}
+
+// Two frames of a 2×1×1 mesh through FrameWriter; the checker must read back the same sums.
+TEST(VtkWriter, FramesReadBackWithArraysAndTimes) {
+  const fs::path dir = fs::temp_directory_path() / ("angio-vtk-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto mesh = angio::geometry::make_box_mesh({0, 0, 0}, {2, 1, 1}, {2, 1, 1});
+  const std::size_t nodes = mesh.node_count(), elements = mesh.element_count();
+  ASSERT_EQ(nodes, 12u);
+  FrameWriter frames(dir.string(), mesh);
+  for (int f = 0; f < 2; ++f) {
+    v1::GrowthReply g;
+    v1::MechanicsReply m;
+    for (std::size_t e = 0; e < elements; ++e) g.add_phi(0.01 * (f + 1));
+    for (std::size_t n = 0; n < nodes; ++n) {
+      g.add_density(3.0);
+      for (int c = 0; c < 3; ++c) m.mutable_kinematics()->add_displacement(f * 0.5);
+      m.mutable_kinematics()->add_jacobian(1.0);
+    }
+    // A network of 3 points and 2 segments, with per-segment ages.
+    for (double x : {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0}) g.mutable_network()->add_points(x);
+    for (unsigned s : {0u, 1u, 1u, 2u}) g.mutable_network()->add_segments(s);
+    g.mutable_network()->add_age(f);
+    g.mutable_network()->add_age(f + 0.5);
+    frames.write(f * 0.75, g, m);
+  }
+  int status = 0;
+  const std::string out = run_checker(dir.string(), "--frames 2 --require-mesh-arrays displacement,J,phi,rho", status);
+  ASSERT_EQ(status, 0) << out;
+  const auto r = nlohmann::json::parse(out);
+  EXPECT_EQ(r["mesh"]["times"], nlohmann::json::array({0.0, 0.75}));
+  EXPECT_EQ(r["vessels"]["times"], nlohmann::json::array({0.0, 0.75}));
+  const auto& last = r["mesh"]["last"];
+  EXPECT_EQ(last["points"], 12);
+  EXPECT_EQ(last["cells"], 2);
+  EXPECT_DOUBLE_EQ(last["point_data"]["displacement"]["sum"].get<double>(), 0.5 * 36);
+  EXPECT_EQ(last["point_data"]["displacement"]["components"], 3);
+  EXPECT_DOUBLE_EQ(last["cell_data"]["phi"]["sum"].get<double>(), 0.04);
+  EXPECT_DOUBLE_EQ(last["point_data"]["rho"]["sum"].get<double>(), 36.0);
+  const auto& vessels = r["vessels"]["last"];
+  EXPECT_EQ(vessels["points"], 3);
+  EXPECT_EQ(vessels["cells"], 2);
+  EXPECT_DOUBLE_EQ(vessels["cell_data"]["age"]["sum"].get<double>(), 2.5);
+  // Not sent: not written (no guessed fibril field).
+  EXPECT_FALSE(last["point_data"].contains("fibril_direction"));
+  fs::remove_all(dir);
+}
+
+TEST(VtkWriter, CheckerRejectsACorruptFile) {
+  const fs::path dir = fs::temp_directory_path() / ("angio-vtk-bad-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "frames");
+  const auto mesh = angio::geometry::make_box_mesh({0, 0, 0}, {1, 1, 1}, {1, 1, 1});
+  FrameWriter frames(dir.string(), mesh);
+  frames.write(0, v1::GrowthReply(), v1::MechanicsReply());
+  // Cut the mesh file short: the independent reader must notice.
+  const auto vtu = dir / "frames" / "mesh_0000.vtu";
+  fs::resize_file(vtu, fs::file_size(vtu) / 2);
+  int status = 0;
+  run_checker(dir.string(), "", status);
+  EXPECT_NE(status, 0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
