@@ -6,8 +6,7 @@ add_library(angio_growth
   segment_tracer.cpp
   segment_index.cpp
   alignment.cpp
-  growth_model.cpp
-  vtp_writer.cpp)
+  growth_model.cpp)
 target_include_directories(angio_growth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_growth PUBLIC angio::geometry angio::model)
 add_library(angio::growth ALIAS angio_growth)

@@ -48,30 +48,4 @@ void validate(const GrowthParameters& p) {
           "alignment_bin_width_deg", "must be in (0, 90]");
 }
 
-std::vector<double> published_step_times(double t_end) {
-  if (!(t_end > 0) || !std::isfinite(t_end)) throw std::invalid_argument("published_step_times: t_end must be > 0");
-  std::vector<double> times;
-  double t = 0;
-  for (int n = 1; t < t_end; ++n) {
-    const double dt = 0.0637 * std::exp(9.0957 / (n + 2.6073));
-    // A remainder shorter than a rounding error is not a step of its own (the same rule as
-    // protocol::published_step_times, so both give identical times).
-    t = (t + dt >= t_end - 1e-12) ? t_end : t + dt;
-    times.push_back(t);
-  }
-  return times;
-}
-
-std::vector<double> fixed_step_times(double dt, double t_end) {
-  if (!(dt > 0) || !(t_end > 0) || !std::isfinite(dt) || !std::isfinite(t_end))
-    throw std::invalid_argument("fixed_step_times: dt and t_end must be > 0");
-  std::vector<double> times;
-  for (std::size_t n = 1;; ++n) {
-    const double t = double(n) * dt;  // n·dt, not a running sum: no drift
-    if (t >= t_end - 1e-12 * t_end) { times.push_back(t_end); break; }
-    times.push_back(t);
-  }
-  return times;
-}
-
 }  // namespace angio::growth

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "model/density_scale.hpp"
+#include "model/growth_schedule.hpp"
 
 namespace angio::growth {
 
@@ -58,12 +59,8 @@ struct GrowthParameters {
 // Throws std::invalid_argument("growth.<field>: reason") for the first bad value.
 void validate(const GrowthParameters& p);
 
-// The published growth step sequence dt_n = 0.0637 exp(9.0957/(n + 2.6073)) days, n = 1, 2, …,
-// the last step clipped to end exactly at t_end: the step END times t_1 … t_N (46 for 6 days).
-// The same sequence as protocol::published_step_times; the library keeps its own copy so that it
-// does not depend on the protocol.
-std::vector<double> published_step_times(double t_end);
-// Steps of fixed dt, the last one clipped to t_end.
-std::vector<double> fixed_step_times(double dt, double t_end);
+// The growth time steps live in model/growth_schedule.hpp (shared with the orchestrator).
+using model::fixed_step_times;
+using model::published_step_times;
 
 }  // namespace angio::growth

@@ -12,7 +12,7 @@ add_library(angio_orchestrator
   session/frames.cpp
   session/session.cpp)
 target_include_directories(angio_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::geometry yaml-cpp
+target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::geometry angio::model yaml-cpp
                       nlohmann_json::nlohmann_json)
 add_library(angio::orchestrator ALIAS angio_orchestrator)
 

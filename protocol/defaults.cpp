@@ -1,7 +1,5 @@
 #include "protocol/defaults.hpp"
 
-#include <cmath>
-#include <stdexcept>
 
 namespace angio::protocol {
 
@@ -88,37 +86,6 @@ v1::MechanicsConfig default_mechanics_config() {
   s->set_threads(0);
   m.set_solves_per_step(1);
   return m;
-}
-
-namespace {
-std::vector<double> check_end(double t_end) {
-  if (!(t_end > 0) || !std::isfinite(t_end))
-    throw std::invalid_argument("end time must be a positive number of days");
-  return {};
-}
-}  // namespace
-
-std::vector<double> published_step_times(double t_end) {
-  std::vector<double> times = check_end(t_end);
-  double t = 0;
-  for (int n = 1; t < t_end; ++n) {
-    const double dt = 0.0637 * std::exp(9.0957 / (n + 2.6073));
-    // A remainder shorter than a rounding error is not a step of its own.
-    t = (t + dt >= t_end - 1e-12) ? t_end : t + dt;
-    times.push_back(t);
-  }
-  return times;
-}
-
-std::vector<double> fixed_step_times(double dt, double t_end) {
-  std::vector<double> times = check_end(t_end);
-  if (!(dt > 0)) throw std::invalid_argument("time step must be positive");
-  for (long n = 1;; ++n) {
-    const double t = n * dt;
-    if (t >= t_end - 1e-12 * t_end) { times.push_back(t_end); break; }
-    times.push_back(t);
-  }
-  return times;
 }
 
 }  // namespace angio::protocol

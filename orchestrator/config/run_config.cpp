@@ -1,5 +1,7 @@
 #include "orchestrator/config/run_config.hpp"
 
+#include "model/growth_schedule.hpp"
+
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <unistd.h>
@@ -752,8 +754,8 @@ std::map<std::string, v1::BoundaryKind> boundary_preset(const std::string& name)
 }
 
 std::vector<double> step_times(const RunSection& run) {
-  return run.time_steps == "fixed" ? protocol::fixed_step_times(run.dt, run.end_time)
-                                   : protocol::published_step_times(run.end_time);
+  return run.time_steps == "fixed" ? model::fixed_step_times(run.dt, run.end_time)
+                                   : model::published_step_times(run.end_time);
 }
 
 RunConfig load_config(const std::string& path, const LoadOptions& options) {
