@@ -1,2 +1,36 @@
 # Mechanics service (issue 3). Sub-libraries, then the service library and executable.
 add_subdirectory(active_stress)
+
+# Pure FE library: materials, assembly, solvers, backends. No sockets, no protocol.
+add_library(angio_mechanics
+  materials/neo_hookean.cpp
+  materials/unit_sphere_rule.cpp
+  materials/fibre_distribution.cpp
+  materials/passive_mixture.cpp
+  materials/maxwell_viscoelastic.cpp
+  materials/first_piola.cpp
+  fe/reference_element.cpp
+  fe/dirichlet.cpp
+  fe/finite_strain_assembly.cpp
+  fe/nodal_fields.cpp
+  solver/reduced_tangent.cpp
+  solver/linear_solver.cpp
+  solver/newton_solver.cpp
+  backend/finite_strain_backend.cpp)
+target_include_directories(angio_mechanics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(angio_mechanics PUBLIC angio::geometry angio::model Eigen3::Eigen
+  SuiteSparse::SuiteSparse OpenMP::OpenMP_CXX)
+add_library(angio::mechanics ALIAS angio_mechanics)
+
+# The production active-stress source (SproutStressField behind the ActiveStressSource interface).
+add_library(angio_mechanics_field fe/sprout_field_source.cpp)
+target_link_libraries(angio_mechanics_field PUBLIC angio_mechanics angio::active_stress)
+add_library(angio::mechanics_field ALIAS angio_mechanics_field)
+
+# Service layer: protocol messages ↔ library calls (no sockets here either), and the executable.
+add_library(angio_mechanics_service service/mechanics_config.cpp service/mechanics_handler.cpp)
+target_link_libraries(angio_mechanics_service PUBLIC angio_mechanics_field angio::protocol)
+add_library(angio::mechanics_service ALIAS angio_mechanics_service)
+
+add_executable(angio-mechanics service/main.cpp)
+target_link_libraries(angio-mechanics PRIVATE angio_mechanics_service)

@@ -1,1 +1,8 @@
 # tests of mechanics
+angio_add_test(mechanics_material_tests SOURCES materials_test.cpp LIBS angio::mechanics)
+angio_add_test(mechanics_fe_tests SOURCES fe_test.cpp LIBS angio::mechanics)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/active_stress.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/active_stress.cmake)
+endif()
+angio_add_test(mechanics_lac_tests SOURCES lac_test.cpp LIBS angio::mechanics_field)
+angio_add_test(mechanics_service_tests SOURCES handler_test.cpp LIBS angio::mechanics_service)

@@ -1,0 +1,132 @@
+#pragma once
+// The mechanics half of the co-simulation behind one interface, so that a scene can pick the
+// backend it needs (finite strain, the paper's; small strain; none) by name.
+//
+// Call order: initialise() once; then solve() once per mechanics solve (in time order),
+// checkpoint() / restore() between solves. Failure rules:
+//   * initialise() throws std::invalid_argument for a bad mesh, face set or parameter;
+//   * solve() throws std::invalid_argument for loads that do not fit the mesh (sizes, φ ∉ [0,1],
+//     non-finite values, zero sprout directions);
+//   * a solve that does not converge returns report.converged = false (inverted = true when an
+//     element turned inside out, with its id) and leaves the state as it was before the call;
+//   * restore() throws std::invalid_argument for bytes of another format or mesh size.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry/hex_mesh.hpp"
+#include "mechanics_service/fe/active_stress_source.hpp"
+#include "mechanics_service/fe/dirichlet.hpp"
+#include "mechanics_service/materials/maxwell_viscoelastic.hpp"
+#include "mechanics_service/materials/passive_mixture.hpp"
+#include "mechanics_service/solver/linear_solver.hpp"
+#include "model/density_scale.hpp"
+
+namespace angio::mechanics {
+
+struct MechanicsSetup {
+  geometry::HexMesh mesh;
+  std::vector<FaceCondition> faces;
+  std::vector<PrescribedDisplacement> prescribed;  // tests and verification problems
+  std::vector<MirrorPlane> mirror_planes;          // symmetry planes the sprout images reflect in
+};
+
+struct ActiveStressParameters {
+  double magnitude = 3.72e-12;     // a, MPa
+  double decay = 0.004;            // b, 1/µm
+  double angular_exponent = 2.0;   // N
+  bool time_ramp = true;           // S(t)
+  std::array<double, 4> ramp{-0.004, 1.0081, 3.0, 0.5436};
+  double cutoff_radius = 0.0;      // µm; 0 = every pair
+  bool symmetry_images = true;
+  model::DensityScaleParameters density_scale;
+  // SproutStressField speed/accuracy knobs (docs/active_stress.md), its defaults unless set.
+  bool far_field = SproutStressParameters{}.far_field;
+  double far_field_opening = SproutStressParameters{}.far_field_opening;
+  double cell_size = SproutStressParameters{}.cell_size;
+  double cutoff_taper = SproutStressParameters{}.cutoff_taper;
+};
+
+struct SolverParameters {
+  int max_iterations = 25;
+  double residual_tolerance = 1e-8;
+  double displacement_tolerance = 1e-6;
+  bool line_search = true;
+  int max_cutbacks = 5;
+  LinearSolverKind linear_solver = LinearSolverKind::automatic;
+  int threads = 0;  // 0 = all cores
+  // Evaluate σ_A once per Newton pass and expand it to first order in the positions (refreshed
+  // until the true residual converges) instead of on every residual. Same converged answer,
+  // fewer field evaluations (docs/mechanics.md, "Frozen active stress").
+  bool frozen_active_stress = true;
+  int max_active_stress_refreshes = 10;
+};
+
+struct MechanicsParameters {
+  PassiveMixtureParameters passive;
+  ViscoelasticParameters viscoelastic;
+  ActiveStressParameters active;
+  SolverParameters solver;
+};
+
+struct MechanicsLoads {
+  double time_days = 0;
+  std::vector<Sprout> sprouts;
+  std::vector<double> phi;      // per element (empty = 0 everywhere)
+  std::vector<double> density;  // ρ per node, mg/ml (empty = the reference density everywhere)
+};
+
+struct SolverReport {
+  bool converged = false;
+  int newton_iterations = 0;
+  int cutbacks = 0;
+  std::vector<double> residual_norms, displacement_norms, energy_norms;
+  std::string linear_solver;
+  double min_jacobian = 1;
+  std::uint32_t min_jacobian_element = 0;
+  bool inverted = false;
+  std::string message;
+  std::uint32_t sprouts = 0;
+  std::uint64_t sprout_pairs = 0;  // source × integration point pairs in the last residual
+  int field_evaluations = 0;       // batch evaluations of σ_A (with the frozen scheme: passes)
+};
+
+struct Contraction {  // model.md §1, positive when a free face moves towards its symmetry plane
+  double exx = 0, eyy = 0, ezz = 0;
+};
+
+struct PhaseTimes {  // seconds
+  double active_stress = 0, assembly = 0, factorisation = 0, linear_solve = 0, total = 0;
+};
+
+struct MechanicsResult {
+  std::vector<double> displacement_increment;  // 3 per node, since the previous solve
+  std::vector<double> displacement;            // 3 per node, total
+  std::vector<double> deformation_gradient;    // 9 per node, row-major, total F (nodal average)
+  std::vector<double> jacobian;                // per node, det of that average
+  std::vector<double> element_active_stress;   // per element, ‖σ_A‖ (Frobenius) at the centre
+  std::vector<double> element_jacobian;        // per element, J at the centre
+  SolverReport report;
+  Contraction contraction;
+  PhaseTimes times;
+};
+
+class MechanicsBackend {
+ public:
+  virtual ~MechanicsBackend() = default;
+  virtual std::string name() const = 0;
+  virtual void initialise(const MechanicsSetup& setup, const MechanicsParameters& parameters) = 0;
+  virtual MechanicsResult solve(const MechanicsLoads& loads, double dt_seconds) = 0;
+  virtual std::string checkpoint() const = 0;
+  virtual void restore(const std::string& state) = 0;
+};
+
+// "finite_strain" (default), "small_strain" (one linearised step per solve), "none".
+// Throws std::invalid_argument for another name.
+std::unique_ptr<MechanicsBackend> make_backend(const std::string& name, ActiveStressFactory factory);
+
+inline constexpr const char* kCheckpointFormat = "angio-mechanics/1";
+
+}  // namespace angio::mechanics

@@ -1,0 +1,215 @@
+// The mechanics service handler, driven with protocol envelopes (no sockets).
+#include <gtest/gtest.h>
+
+#include "fe_helpers.hpp"
+#include "mechanics_service/fe/sprout_field_source.hpp"
+#include "mechanics_service/service/mechanics_config.hpp"
+#include "mechanics_service/service/mechanics_handler.hpp"
+#include "protocol/defaults.hpp"
+#include "protocol/mesh_codec.hpp"
+#include "protocol/service_client.hpp"
+#include "protocol/service_host.hpp"
+
+#include <thread>
+#include <unistd.h>
+
+using namespace angio;
+using namespace angio::mechanics;
+namespace v1 = protocol::v1;
+
+namespace {
+
+v1::Envelope init_envelope(const v1::MechanicsConfig& config) {
+  v1::Envelope e;
+  auto* in = e.mutable_init();
+  *in->mutable_mesh() = protocol::to_proto(geometry::make_box_mesh({0, 0, 0}, {10250, 2750, 1500}, {7, 2, 1}));
+  for (auto [name, kind] : {std::pair{"x_min", v1::FIXED}, {"x_max", v1::SYMMETRY}, {"y_max", v1::SYMMETRY},
+                            {"z_max", v1::SYMMETRY}, {"y_min", v1::FREE}, {"z_min", v1::FREE}}) {
+    auto* bc = in->add_boundary();
+    bc->set_face_set(name);
+    bc->set_kind(kind);
+  }
+  for (auto [axis, c] : {std::pair{0u, 10250.0}, {1u, 2750.0}, {2u, 1500.0}}) {
+    auto* p = in->add_symmetry_planes();
+    p->set_axis(axis);
+    p->set_coordinate(c);
+  }
+  *in->mutable_mechanics() = config;
+  return e;
+}
+
+v1::MechanicsConfig small_config() {
+  v1::MechanicsConfig c = protocol::default_mechanics_config();
+  c.mutable_fibres()->set_quadrature_points(80);
+  return c;
+}
+
+v1::Envelope solve_envelope(std::uint32_t step, std::size_t sprouts) {
+  v1::Envelope e;
+  e.set_step(step);
+  auto* s = e.mutable_mechanics_solve();
+  s->set_time(3.0);
+  for (const auto& sp : mechanics::testing::random_sprouts(sprouts, {0, 0, 0}, {10250, 2750, 1500}, 21 + step)) {
+    for (int d = 0; d < 3; ++d) s->mutable_sprouts()->add_positions(sp.position(d));
+    for (int d = 0; d < 3; ++d) s->mutable_sprouts()->add_directions(sp.direction(d));
+  }
+  for (int i = 0; i < 14; ++i) s->add_phi(0.002 * i);
+  for (int i = 0; i < 8 * 3 * 2; ++i) s->add_density(3.0 - 0.01 * i);
+  return e;
+}
+
+v1::ErrorCode code_of(MechanicsHandler& h, const v1::Envelope& e) {
+  try {
+    h.handle(e);
+  } catch (const protocol::ProtocolError& err) {
+    return err.code();
+  }
+  return v1::ERROR_CODE_UNSPECIFIED;
+}
+
+}  // namespace
+
+TEST(MechanicsHandler, InitSolveAndErrors) {
+  MechanicsHandler h(sprout_field_factory());
+  EXPECT_EQ(code_of(h, solve_envelope(1, 5)), v1::NOT_INITIALISED);
+  const v1::Envelope r = h.handle(init_envelope(small_config()));
+  ASSERT_TRUE(r.has_init_reply());
+  EXPECT_EQ(r.init_reply().backend(), "finite_strain");
+  EXPECT_EQ(r.init_reply().node_count(), 48u);
+  EXPECT_EQ(r.init_reply().element_count(), 14u);
+  EXPECT_EQ(code_of(h, init_envelope(small_config())), v1::UNEXPECTED_MESSAGE);
+
+  const v1::Envelope s = h.handle(solve_envelope(1, 40));
+  ASSERT_TRUE(s.has_mechanics_reply()) << s.DebugString().substr(0, 400);
+  const auto& m = s.mechanics_reply();
+  EXPECT_TRUE(m.report().converged());
+  EXPECT_EQ(m.kinematics().displacement_size(), 3 * 48);
+  EXPECT_EQ(m.kinematics().displacement_increment_size(), 3 * 48);
+  EXPECT_EQ(m.kinematics().deformation_gradient_size(), 9 * 48);
+  EXPECT_EQ(m.kinematics().jacobian_size(), 48);
+  EXPECT_EQ(m.active_stress_magnitude_size(), 14);
+  EXPECT_EQ(m.element_jacobian_size(), 14);
+  EXPECT_GT(m.contraction().eyy(), 0);
+  EXPECT_EQ(m.contraction().exx(), 0.0);
+  EXPECT_EQ(m.report().sprouts(), 40u);
+  EXPECT_GT(m.report().residual_norms_size(), 0);
+
+  v1::Envelope bad = solve_envelope(2, 3);
+  bad.mutable_mechanics_solve()->add_phi(0.0);
+  EXPECT_EQ(code_of(h, bad), v1::INVALID_ARGUMENT);
+  bad = solve_envelope(2, 3);
+  bad.mutable_mechanics_solve()->mutable_sprouts()->add_directions(1.0);
+  EXPECT_EQ(code_of(h, bad), v1::INVALID_ARGUMENT);
+  bad = solve_envelope(2, 3);
+  bad.mutable_mechanics_solve()->set_phi(0, 1.5);
+  EXPECT_EQ(code_of(h, bad), v1::INVALID_ARGUMENT);
+  v1::Envelope growth;
+  growth.mutable_growth_step();
+  EXPECT_EQ(code_of(h, growth), v1::UNEXPECTED_MESSAGE);
+}
+
+TEST(MechanicsHandler, ConfigIsValidatedWithTheFieldName) {
+  auto expect_bad = [](v1::MechanicsConfig c, const std::string& field) {
+    MechanicsHandler h(sprout_field_factory());
+    try {
+      h.handle(init_envelope(c));
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const protocol::ProtocolError& e) {
+      EXPECT_EQ(e.code(), v1::INVALID_ARGUMENT);
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  auto c = small_config();
+  c.mutable_matrix()->set_youngs_modulus(-1);
+  expect_bad(c, "mechanics.matrix.youngs_modulus");
+  c = small_config();
+  c.mutable_fibres()->set_quadrature_points(33);
+  expect_bad(c, "mechanics.fibres.quadrature_points");
+  c = small_config();
+  c.mutable_viscoelastic()->set_relaxation_time(0);
+  expect_bad(c, "mechanics.viscoelastic.relaxation_time");
+  c = small_config();
+  c.set_backend("magic");
+  expect_bad(c, "mechanics.backend");
+  c = small_config();
+  c.mutable_active_stress()->clear_ramp();
+  expect_bad(c, "mechanics.active_stress.ramp");
+  v1::Envelope e = init_envelope(small_config());
+  e.mutable_init()->mutable_boundary(0)->set_face_set("nowhere");
+  MechanicsHandler h(sprout_field_factory());
+  EXPECT_EQ(code_of(h, e), v1::INVALID_ARGUMENT);
+}
+
+TEST(MechanicsHandler, FailedSolveIsAnErrorWithTheReport) {
+  auto c = small_config();
+  c.mutable_solver()->set_max_newton_iterations(1);
+  c.mutable_solver()->set_max_cutbacks(0);
+  MechanicsHandler h(sprout_field_factory());
+  h.handle(init_envelope(c));
+  const v1::Envelope r = h.handle(solve_envelope(1, 40));
+  ASSERT_TRUE(r.has_error());
+  EXPECT_EQ(r.error().code(), v1::SOLVE_FAILED);
+  EXPECT_FALSE(r.error().report().converged());
+  EXPECT_EQ(r.error().report().newton_iterations(), 1u);
+  EXPECT_FALSE(r.error().reason().empty());
+}
+
+TEST(MechanicsHandler, CheckpointRestoreGivesBitIdenticalContinuation) {
+  MechanicsHandler a(sprout_field_factory());
+  a.handle(init_envelope(small_config()));
+  ASSERT_TRUE(a.handle(solve_envelope(1, 30)).has_mechanics_reply());
+  const v1::Envelope cp = a.handle(v1::Envelope(
+      [] { v1::Envelope e; e.mutable_checkpoint(); return e; }()));
+  ASSERT_TRUE(cp.has_checkpoint_reply());
+  EXPECT_EQ(cp.checkpoint_reply().format(), "angio-mechanics/1");
+  const std::string next_a = a.handle(solve_envelope(2, 30)).SerializeAsString();
+
+  MechanicsHandler b(sprout_field_factory());
+  b.handle(init_envelope(small_config()));
+  v1::Envelope rs;
+  rs.mutable_restore()->set_format(cp.checkpoint_reply().format());
+  rs.mutable_restore()->set_state(cp.checkpoint_reply().state());
+  const v1::Envelope rr = b.handle(rs);
+  ASSERT_TRUE(rr.has_restore_reply());
+  EXPECT_EQ(rr.restore_reply().step(), 1u);
+  const std::string next_b = b.handle(solve_envelope(2, 30)).SerializeAsString();
+  EXPECT_EQ(next_a, next_b);
+  rs.mutable_restore()->set_format("angio-growth/1");
+  EXPECT_EQ(code_of(b, rs), v1::INVALID_ARGUMENT);
+}
+
+TEST(MechanicsService, AnswersOverTheSocket) {
+  // The handler behind the real service host on an ipc endpoint, driven by the real client.
+  const std::string endpoint = "ipc:///tmp/angio-mech-test-" + std::to_string(::getpid()) + ".sock";
+  protocol::ServiceOptions so;
+  so.endpoint = endpoint;
+  so.sender = v1::MECHANICS;
+  auto c = small_config();
+  c.mutable_solver()->set_max_newton_iterations(1);
+  c.mutable_solver()->set_max_cutbacks(0);
+  MechanicsHandler handler(sprout_field_factory());
+  std::thread service([&] {
+    protocol::run_service(so, [&](const v1::Envelope& r, const std::function<void(std::string)>&) {
+      return handler.handle(r);
+    });
+  });
+  zmq::context_t ctx;
+  protocol::ClientOptions co;
+  co.endpoint = endpoint;
+  co.channel = "mechanics";
+  co.silence_timeout_seconds = 20;
+  protocol::ServiceClient client(ctx, co, "run-1");
+  const v1::Envelope r = client.call(init_envelope(c), 0, 0);
+  ASSERT_TRUE(r.has_init_reply());
+  EXPECT_EQ(r.init_reply().element_count(), 14u);
+  // One Newton iteration cannot converge: the failure arrives as an Error with the report.
+  try {
+    client.call(solve_envelope(1, 20), 1, 0);
+    ADD_FAILURE() << "a failed solve came back as a result";
+  } catch (const protocol::RemoteError& e) {
+    EXPECT_EQ(e.error().code(), v1::SOLVE_FAILED);
+    EXPECT_EQ(e.error().report().newton_iterations(), 1u);
+  }
+  EXPECT_TRUE(client.shutdown("done"));
+  service.join();
+}
