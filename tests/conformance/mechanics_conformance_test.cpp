@@ -54,10 +54,7 @@ class Backend {
     o.channel = "mechanics";
     o.silence_timeout_seconds = 10;
     o.call_timeout_seconds = 120;
-    client_ = std::make_unique<ServiceClient>(context_, o, "conformance");
-    client_->set_wait_hook([this] {
-      if (auto s = process_->poll()) throw std::runtime_error("backend " + s->describe() + "\n" + process_->log_tail());
-    });
+    connect(o);
   }
   ~Backend() {
     client_.reset();
@@ -96,16 +93,19 @@ class Backend {
     i->set_seed(7);
     *i->mutable_mechanics() = default_mechanics_config();
     i->mutable_mechanics()->set_backend(backend_);
-    i->mutable_mechanics()->mutable_fibres()->set_quadrature_points(60);  // keep each solve quick
+    i->mutable_mechanics()->mutable_fibres()->set_quadrature_points(80);  // keep each solve quick
     return call(e, 0).init_reply();
   }
   orchestrator::ChildProcess& process() { return *process_; }
 
  private:
-  void renew() {
-    client_->shutdown("renew");  // best effort: a fresh client for the next call
-    ClientOptions o = client_->options();
+  // A client that threw is spent (service_client.hpp); the service itself goes on serving.
+  void renew() { connect(client_->options()); }
+  void connect(const ClientOptions& o) {
     client_ = std::make_unique<ServiceClient>(context_, o, "conformance");
+    client_->set_wait_hook([this] {
+      if (auto s = process_->poll()) throw std::runtime_error("backend " + s->describe() + "\n" + process_->log_tail());
+    });
   }
   static inline int counter_ = 0;
   std::string backend_, dir_, endpoint_;
@@ -148,7 +148,9 @@ TEST_P(MechanicsConformance, HandshakeNamesTheBackendAndEchoesTheMesh) {
   EXPECT_EQ(r.node_count(), small_mesh().node_count());
   EXPECT_EQ(r.element_count(), small_mesh().element_count());
   EXPECT_FALSE(r.service_name().empty());
-  if (!std::getenv("ANGIO_CONFORMANCE_COMMAND")) EXPECT_EQ(r.backend(), GetParam());
+  if (!std::getenv("ANGIO_CONFORMANCE_COMMAND")) {
+    EXPECT_EQ(r.backend(), GetParam());
+  }
 }
 
 TEST_P(MechanicsConformance, UnloadedSolveIsTheIdentity) {
@@ -186,8 +188,11 @@ TEST_P(MechanicsConformance, LoadedSolvesAccumulateAndKeepTheClampedFace) {
   for (auto node : small_mesh().find_face_set("x_min")->nodes)
     for (int a = 0; a < 3; ++a) EXPECT_EQ(u2[3 * node + a], 0.0);
   for (auto node : small_mesh().find_face_set("y_max")->nodes) EXPECT_EQ(u2[3 * node + 1], 0.0);
-  if (GetParam() == "none") EXPECT_EQ(max_abs(u2), 0.0);
-  else EXPECT_GT(max_abs(u2), 0.0) << "30 sprouts at day 4 must move the gel";
+  if (GetParam() == "none") {
+    EXPECT_EQ(max_abs(u2), 0.0);
+  } else {
+    EXPECT_GT(max_abs(u2), 0.0) << "30 sprouts at day 4 must move the gel";
+  }
   EXPECT_EQ(r2.contraction().exx(), 0.0);  // the long axis is clamped
 }
 
