@@ -72,7 +72,10 @@ v1::MechanicsConfig default_mechanics_config() {
   a->set_angular_exponent(2.0);
   a->set_time_ramp(true);
   for (double r : {-0.004, 1.0081, 3.0, 0.5436}) a->add_ramp(r);
-  a->set_cutoff_radius(2800.0);  // ≈1e-3 of σ_A lost for a uniform sprout density (model.md §4)
+  // No cutoff: with the far-field approximation on (exact_sum = false) summing everything is both
+  // cheaper and ~4× more accurate than a 2800 µm cutoff (docs/active_stress.md, docs/mechanics.md).
+  a->set_cutoff_radius(0.0);
+  a->set_exact_sum(false);
   a->set_symmetry_images(true);
   *a->mutable_density_scale() = default_density_scale();
   auto* s = m.mutable_solver();
