@@ -377,6 +377,15 @@ void GrowthModel::recompute_geometry() {
     const auto [a, b] = net_.segments[s];
     const double len = net_.length(s);
     if (!(len > 0)) continue;
+    // Segments are short against an element (tens of µm against hundreds), so most have both
+    // ends in one element and lie in it whole: its length needs no trace. Points keep their
+    // element and ξ under convection (Eq. 21), so this holds on the deformed mesh too.
+    const auto& la = net_.locations[a];
+    const auto& lb = net_.locations[b];
+    if (la.element == lb.element && la.xi.cwiseAbs().maxCoeff() < 1 - 1e-9 && lb.xi.cwiseAbs().maxCoeff() < 1 - 1e-9) {
+      element_length_[net_.locations[a].element] += len;
+      continue;
+    }
     const TraceResult tr = tracer_->trace(net_.points[a], net_.locations[a], net_.points[b]);
     for (const auto& piece : tr.pieces) element_length_[piece.element] += (piece.t1 - piece.t0) * len;
   }
