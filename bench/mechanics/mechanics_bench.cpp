@@ -1,7 +1,10 @@
 // Mechanics solve benchmark: prints markdown tables for docs/mechanics.md ("Performance").
 //   mechanics_bench [--quick]
-// Each solve is the first loaded solve after the no-load one, on the LAC 1/8 gel with the model's
-// materials (320-point fibre rule, τ/Δt = 1e-4), sprouts uniform in the gel, t = 3 d.
+// Each solve is the first loaded solve after the no-load one (or, for the steady-state rows, the
+// k-th loaded solve of a sequence with the same sprouts, t advancing by Δt = 3 h per solve as in a
+// run), on the LAC 1/8 gel with the model's materials (320-point fibre rule, τ/Δt = 1e-4),
+// sprouts uniform in the gel, t = 3 d. Field settings: the protocol defaults (no cutoff, far field
+// on) unless a table says otherwise.
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -46,11 +49,14 @@ struct Run {
 };
 
 Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_points = 320,
-        LinearSolverKind linear = LinearSolverKind::automatic, bool frozen = true, bool far_field = true) {
+        LinearSolverKind linear = LinearSolverKind::automatic, bool frozen = true, bool far_field = true,
+        int solve_index = 1, bool warm_start = true, bool fast_cells = false) {
   MechanicsParameters p;
   p.active.far_field = far_field;
+  if (fast_cells) p.active.cell_size = 625, p.active.far_field_opening = 2;
   p.solver.linear_solver = linear;
   p.solver.frozen_active_stress = frozen;
+  p.solver.warm_start = warm_start;
   p.viscoelastic = {true, 1.08, 0.0, 1.0};
   p.active.cutoff_radius = cutoff;
   p.passive.fibres.quadrature_points = fibre_points;
@@ -60,6 +66,10 @@ Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_p
   MechanicsLoads l;
   l.time_days = 3.0;
   l.sprouts = sprouts(ns, 42);
+  for (int k = 1; k < solve_index; ++k, l.time_days += 1.08e4 / 86400) {
+    const auto r = b->solve(l, 1.08e4);
+    if (!r.report.converged) std::printf("  (solve %d did not converge: %s)\n", k, r.report.message.c_str());
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   Run out{b->solve(l, 1.08e4), 0, 0};
@@ -69,11 +79,12 @@ Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_p
   return out;
 }
 
-void row(const char* mesh, std::size_t elements, std::size_t ns, const Run& x) {
+void row(const char* mesh, const char* which, std::size_t elements, std::size_t ns, const Run& x) {
   const auto& t = x.r.times;
-  std::printf("| %s | %zu | %zu | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", mesh, elements, ns,
-              x.r.report.newton_iterations, x.r.report.field_evaluations, t.active_stress, t.assembly,
-              t.factorisation, t.linear_solve, x.seconds, x.cpu_seconds);
+  std::printf("| %s | %s | %zu | %zu | %d | %d (%d) | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", mesh, which,
+              elements, ns, x.r.report.newton_iterations, x.r.report.field_evaluations,
+              x.r.report.gradient_evaluations, t.active_stress, t.assembly, t.factorisation, t.linear_solve,
+              x.seconds, x.cpu_seconds);
 }
 
 }  // namespace
@@ -82,9 +93,10 @@ int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const bool solvers_only = argc > 1 && std::strcmp(argv[1], "--solvers") == 0;
   const bool skip_solvers = argc > 1 && std::strcmp(argv[1], "--no-solvers") == 0;
+  const bool accuracy_only = argc > 1 && std::strcmp(argv[1], "--accuracy") == 0;
   std::printf("threads: %d\n\n", omp_get_max_threads());
-  if (!skip_solvers) {
-    std::printf("### Linear solver and active-stress update (28×7×4, 5000 sprouts, cutoff 2800 µm)\n\n");
+  if (!skip_solvers && !accuracy_only) {
+    std::printf("### Linear solver and active-stress update (28×7×4, 5000 sprouts, protocol defaults: no cutoff, far field on)\n\n");
     std::printf("| linear solver | σ_A update | Newton its | field evaluations | active stress | factorisation | total | final ‖R‖/‖R0‖ |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     struct S { LinearSolverKind k; const char* name; };
@@ -92,7 +104,7 @@ int main(int argc, char** argv) {
                                   S{LinearSolverKind::umfpack, "umfpack"}})
       for (bool frozen : {true, false}) {
         if (!frozen && k != LinearSolverKind::automatic) continue;
-        const Run x = run({28, 7, 4}, 5000, 2800, 320, k, frozen);
+        const Run x = run({28, 7, 4}, 5000, 0, 320, k, frozen);
         std::printf("| %s | %s | %d | %d | %.3f | %.3f | %.3f | %.2e |\n", x.r.report.linear_solver.c_str(),
                     frozen ? "frozen, refreshed" : "every residual", x.r.report.newton_iterations,
                     x.r.report.field_evaluations, x.r.times.active_stress, x.r.times.factorisation, x.seconds,
@@ -102,48 +114,60 @@ int main(int argc, char** argv) {
     std::printf("\n");
     if (solvers_only) return 0;
   }
-  std::printf("### Time per solve (s): field defaults (far field on), cutoff 2800 µm as in default_mechanics_config()\n\n");
-  std::printf("| mesh | elements | sprouts | Newton its | field evals | active stress | assembly | factorisation | solve | total wall | total CPU |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  if (!accuracy_only) {
+  std::printf("### Time per solve (s): protocol defaults (no cutoff, far field on)\n\n");
+  std::printf("| mesh | solve | elements | sprouts | Newton its | field evals (with gradient) | active stress | assembly | factorisation | solve | total wall | total CPU |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   struct M { const char* name; std::array<int, 3> n; };
   const std::vector<M> meshes = quick ? std::vector<M>{{"28×7×4", {28, 7, 4}}}
                                       : std::vector<M>{{"28×7×4", {28, 7, 4}}, {"56×14×4 (4×)", {56, 14, 4}},
                                                        {"56×14×8 (8×)", {56, 14, 8}}};
+  // "steady state": solve k = 4 of a sequence with the same sprouts (what a run repeats ~46
+  // times), with and without the warm start.
+  constexpr int kSteady = 4;
+  struct W { const char* name; int index; bool warm; };
   for (const auto& m : meshes)
-    for (std::size_t ns : {5000u, 20000u}) {
-      const auto r = run(m.n, ns, 2800);
-      row(m.name, std::size_t(m.n[0]) * m.n[1] * m.n[2], ns, r);
-      std::fflush(stdout);
-      if (ns == 20000 && m.n[0] == 28) {
-        std::printf("\n(history of that solve:");
-        for (double v : r.r.report.residual_norms) std::printf(" %.1e", v);
-        std::printf(")\n\n");
+    for (std::size_t ns : {5000u, 20000u})
+      for (const auto& [which, index, warm] : {W{"first loaded", 1, true}, W{"steady state, cold start", kSteady, false},
+                                                W{"steady state, warm start", kSteady, true}}) {
+        if (m.n[0] != 28 && index != 1 && !warm) continue;
+        const auto r = run(m.n, ns, 0, 320, LinearSolverKind::automatic, true, true, index, warm);
+        row(m.name, which, std::size_t(m.n[0]) * m.n[1] * m.n[2], ns, r);
+        std::fflush(stdout);
+        if (ns == 20000 && m.n[0] == 28) {
+          std::printf("\n(history of that solve:");
+          for (double v : r.r.report.residual_norms) std::printf(" %.1e", v);
+          std::printf(")\n\n");
+        }
       }
-    }
 
+  }
   std::printf("\n### Active-stress cutoff and far field at solve level (28×7×4, 5000 sprouts; reference: exact sum, no cutoff)\n\n");
   std::printf("| cutoff (µm) | far field | eyy | ezz | max |Δu| / max |u| | eyy rel. error | active stress (s) | solve (s) | pairs per evaluation |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   const Run ref = run({28, 7, 4}, 5000, 0, 320, LinearSolverKind::automatic, true, false);
   double umax = 0;
   for (double v : ref.r.displacement) umax = std::max(umax, std::abs(v));
-  struct C { double rc; bool ff; };
-  for (const auto& [rc, ff] : {C{0, false}, C{1700, false}, C{2800, false}, C{4000, false}, C{0, true}, C{2800, true}}) {
-    const Run x = (rc == 0 && !ff) ? ref : run({28, 7, 4}, 5000, rc, 320, LinearSolverKind::automatic, true, ff);
+  struct C { double rc; bool ff; bool fast; };
+  for (const auto& [rc, ff, fast] : {C{0, false, false}, C{1700, false, false}, C{2800, false, false},
+                                     C{4000, false, false}, C{0, true, false}, C{2800, true, false}, C{0, true, true}}) {
+    const Run x = (rc == 0 && !ff) ? ref
+                                   : run({28, 7, 4}, 5000, rc, 320, LinearSolverKind::automatic, true, ff, 1, true, fast);
     double du = 0;
     for (std::size_t i = 0; i < x.r.displacement.size(); ++i)
       du = std::max(du, std::abs(x.r.displacement[i] - ref.r.displacement[i]));
     std::printf("| %s | %s | %.6e | %.6e | %.2e | %.2e | %.3f | %.3f | %llu |\n",
-                rc == 0 ? "none" : std::to_string(int(rc)).c_str(), ff ? "on" : "off", x.r.contraction.eyy,
+                rc == 0 ? "none" : std::to_string(int(rc)).c_str(), ff ? (fast ? "on, 625 µm / opening 2" : "on") : "off", x.r.contraction.eyy,
                 x.r.contraction.ezz, du / umax, std::abs(x.r.contraction.eyy / ref.r.contraction.eyy - 1),
                 x.r.times.active_stress, x.seconds, static_cast<unsigned long long>(x.r.report.sprout_pairs));
     std::fflush(stdout);
   }
 
-  std::printf("\n### Fibre rule size (28×7×4, 5000 sprouts, cutoff 2800 µm)\n\n");
+  if (accuracy_only) return 0;
+  std::printf("\n### Fibre rule size (28×7×4, 5000 sprouts, protocol defaults: no cutoff, far field on)\n\n");
   std::printf("| rule points | eyy | ezz | assembly (s) | total (s) |\n|---|---|---|---|---|\n");
   for (std::size_t q : {80u, 320u, 1280u}) {
-    const Run x = run({28, 7, 4}, 5000, 2800, q);
+    const Run x = run({28, 7, 4}, 5000, 0, q);
     std::printf("| %zu | %.6e | %.6e | %.3f | %.3f |\n", q, x.r.contraction.eyy, x.r.contraction.ezz,
                 x.r.times.assembly, x.seconds);
     std::fflush(stdout);

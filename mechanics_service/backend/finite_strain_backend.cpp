@@ -1,5 +1,6 @@
 #include "mechanics_service/backend/finite_strain_backend.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -108,6 +109,9 @@ struct FiniteStrainBackend::State {
   std::unique_ptr<ReducedTangent> tangent;
   std::unique_ptr<LinearSolver> linear;  // kept across solves: the pattern never changes
   std::vector<double> u;  // committed total displacement
+  // Warm start: the last loaded solve's increment (empty when there is none) and its S(t).
+  std::vector<double> last_increment;
+  double last_ramp = 0;
   std::uint64_t solves = 0;
   std::array<std::uint32_t, 3> contraction_node{};
   std::array<double, 3> contraction_length{};
@@ -244,42 +248,87 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
     // that starts within tolerance of the solve's first residual (the true residual there, the
     // expansion being exact at its point) ends the solve.
     NewtonSolver newton(ns, *s.linear);
-    const Eigen::VectorXd origin = x;
-    double reference = 0;
-    for (int pass = 0;; ++pass) {
-      // The gradient once per solve; later passes refresh σ_A only (the check of the last pass is
-      // the true residual either way).
-      out.times.active_stress += s.assembly->freeze_active_stress(problem.full(x, 1.0), pass == 0);
-      out.report.field_evaluations += 1;
-      out.report.sprout_pairs = s.assembly->frozen_pairs();
-      NewtonReport pr = newton.solve(problem, x, reference, &origin);
-      if (pass == 0) {
-        nr = pr;
-        reference = pr.initial_residual;
-      } else {
-        nr.converged = pr.converged;
-        nr.iterations += pr.iterations;
-        nr.cutbacks += pr.cutbacks;
-        for (std::size_t i = 0; i < pr.residual_norms.size(); ++i) {
-          nr.residual_norms.push_back(pr.residual_norms[i]);
-          nr.displacement_norms.push_back(pr.displacement_norms[i]);
-          nr.energy_norms.push_back(pr.energy_norms[i]);
+    const Eigen::VectorXd origin = x;  // the committed state: tolerances are measured from it
+    const std::vector<double> u_origin = problem.full(origin, 1.0);
+    Eigen::VectorXd r_scratch;
+    auto run_passes = [&](Eigen::VectorXd& xs, bool warm) {
+      NewtonReport all;
+      // Warm: ‖R‖ at the committed state (the cold start's R0) is the reference, so the
+      // tolerances mean the same as in a cold solve; evaluated on the frozen model (exact at the
+      // predicted state, first order back to the committed one: a scale, not a convergence test).
+      double reference = 0;
+      for (int pass = 0;; ++pass) {
+        // The gradient once per solve; later passes refresh σ_A only (the check of the last pass
+        // is the true residual either way).
+        out.times.active_stress += s.assembly->freeze_active_stress(problem.full(xs, 1.0), pass == 0);
+        out.report.field_evaluations += 1;
+        out.report.gradient_evaluations += pass == 0 ? 1 : 0;
+        out.report.sprout_pairs = s.assembly->frozen_pairs();
+        if (pass == 0 && warm) {
+          const auto t0 = std::chrono::steady_clock::now();
+          reference = problem.evaluate(origin, 1.0, false, r_scratch).residual_norm;
+          const double predicted = problem.evaluate(xs, 1.0, false, r_scratch).residual_norm;
+          out.times.assembly += since(t0);
+          // A prediction worse than standing still (the sprouts moved a lot, S(t) changed sign)
+          // is dropped; the field stays frozen at it and the refresh passes correct that.
+          if (!(predicted < reference)) xs = origin, out.report.warm_started = false;
         }
-        if (!pr.linear_solver.empty()) nr.linear_solver = pr.linear_solver;
-        nr.message = pr.message;
-        nr.inverted = pr.inverted;
-        nr.inverted_element = pr.inverted_element;
-        nr.min_jacobian = pr.min_jacobian;
-        nr.min_jacobian_element = pr.min_jacobian_element;
-        nr.factorisation_seconds += pr.factorisation_seconds;
-        nr.solve_seconds += pr.solve_seconds;
+        NewtonReport pr = newton.solve(problem, xs, reference, &origin);
+        if (pass == 0) {
+          all = pr;
+          if (reference == 0) reference = pr.initial_residual;
+          all.initial_residual = reference;
+        } else {
+          all.converged = pr.converged;
+          all.iterations += pr.iterations;
+          all.cutbacks += pr.cutbacks;
+          for (std::size_t i = 0; i < pr.residual_norms.size(); ++i) {
+            all.residual_norms.push_back(pr.residual_norms[i]);
+            all.displacement_norms.push_back(pr.displacement_norms[i]);
+            all.energy_norms.push_back(pr.energy_norms[i]);
+          }
+          if (!pr.linear_solver.empty()) all.linear_solver = pr.linear_solver;
+          all.message = pr.message;
+          all.inverted = pr.inverted;
+          all.inverted_element = pr.inverted_element;
+          all.min_jacobian = pr.min_jacobian;
+          all.min_jacobian_element = pr.min_jacobian_element;
+          all.factorisation_seconds += pr.factorisation_seconds;
+          all.solve_seconds += pr.solve_seconds;
+        }
+        if (!all.converged || (pass > 0 && pr.iterations == 0) || reference == 0) break;
+        if (pass + 1 >= sp.max_active_stress_refreshes) {
+          all.converged = false;
+          all.message = "active stress refreshes exhausted (" + std::to_string(pass + 1) + ")";
+          break;
+        }
       }
-      if (!nr.converged || (pass > 0 && pr.iterations == 0) || reference == 0) break;
-      if (pass + 1 >= sp.max_active_stress_refreshes) {
-        nr.converged = false;
-        nr.message = "active stress refreshes exhausted (" + std::to_string(pass + 1) + ")";
-        break;
+      return all;
+    };
+    const bool warm = sp.warm_start && !s.last_increment.empty() && s.last_increment.size() == u_origin.size();
+    if (warm) {
+      // Dashpot regime: the increment is proportional to the load, hence to S(t) (kept within
+      // ±4× so that a ramp near its zero cannot blow the prediction up).
+      double f = s.last_ramp != 0 ? ramp / s.last_ramp : 1.0;
+      if (!std::isfinite(f)) f = 1.0;
+      f = std::clamp(f, -4.0, 4.0);
+      Eigen::VectorXd xw = origin;
+      for (Eigen::Index k = 0; k < problem.size(); ++k)
+        xw(k) += f * s.last_increment[s.constraints->free_dofs()[k]];
+      out.report.warm_started = true;
+      NewtonReport wr = run_passes(xw, true);
+      if (wr.converged) {
+        nr = wr;
+        x = xw;
+      } else {
+        // A prediction that fails (inverts an element, stalls) must not fail a solve a cold start
+        // would pass: start over from the committed state.
+        out.report.warm_started = false;
+        nr = run_passes(x, false);
+        nr.iterations += wr.iterations;
       }
+    } else {
+      nr = run_passes(x, false);
     }
     s.assembly->unfreeze_active_stress();
   } else {
@@ -336,6 +385,13 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
   s.assembly->commit(u_new);
   out.displacement_increment.resize(u_new.size());
   for (std::size_t d = 0; d < u_new.size(); ++d) out.displacement_increment[d] = u_new[d] - s.u[d];
+  if (source) {
+    s.last_increment = out.displacement_increment;
+    s.last_ramp = ramp;
+  } else {
+    s.last_increment.clear();  // nothing to predict from a solve without active stress
+    s.last_ramp = 0;
+  }
   s.u = u_new;
   ++s.solves;
   out.displacement = s.u;
@@ -373,15 +429,20 @@ std::string FiniteStrainBackend::checkpoint() const {
   put(out, std::uint64_t(h.size()));
   for (const auto& g : h)
     for (int i = 0; i < 6; ++i) put(out, g.h(i));
+  put(out, std::uint64_t(s_->last_increment.size()));
+  for (double v : s_->last_increment) put(out, v);
+  put(out, s_->last_ramp);
   return out;
 }
 
 void FiniteStrainBackend::restore(const std::string& state) {
   if (!s_) throw std::logic_error("mechanics: restore before initialise");
   const std::string head = std::string(kCheckpointFormat) + '\n';
-  if (state.compare(0, head.size(), head) != 0)
-    throw std::invalid_argument("mechanics checkpoint: not an angio-mechanics/1 state");
-  std::size_t at = head.size();
+  const std::string legacy = std::string(kLegacyCheckpointFormat) + '\n';
+  const bool current = state.compare(0, head.size(), head) == 0;
+  if (!current && state.compare(0, legacy.size(), legacy) != 0)
+    throw std::invalid_argument("mechanics checkpoint: not an angio-mechanics/1 or /2 state");
+  std::size_t at = current ? head.size() : legacy.size();
   const auto solves = get<std::uint64_t>(state, at);
   const auto nu = get<std::uint64_t>(state, at);
   if (nu != s_->u.size()) throw std::invalid_argument("mechanics checkpoint: state is for another mesh");
@@ -392,10 +453,21 @@ void FiniteStrainBackend::restore(const std::string& state) {
   std::vector<ViscoelasticHistory> h(nh);
   for (auto& g : h)
     for (int i = 0; i < 6; ++i) g.h(i) = get<double>(state, at);
+  std::vector<double> increment;
+  double last_ramp = 0;
+  if (current) {
+    const auto ni = get<std::uint64_t>(state, at);
+    if (ni != 0 && ni != nu) throw std::invalid_argument("mechanics checkpoint: increment size");
+    increment.resize(ni);
+    for (auto& v : increment) v = get<double>(state, at);
+    last_ramp = get<double>(state, at);
+  }
   if (at != state.size()) throw std::invalid_argument("mechanics checkpoint: trailing bytes");
   s_->solves = solves;
   s_->u = std::move(u);
   s_->assembly->history() = std::move(h);
+  s_->last_increment = std::move(increment);
+  s_->last_ramp = last_ramp;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -430,7 +502,7 @@ MechanicsResult NoMechanicsBackend::solve(const MechanicsLoads& loads, double) {
 std::string NoMechanicsBackend::checkpoint() const { return std::string(kCheckpointFormat) + "\nnone"; }
 
 void NoMechanicsBackend::restore(const std::string& state) {
-  if (state != checkpoint()) throw std::invalid_argument("mechanics checkpoint: not a 'none' backend state");
+  if (state != checkpoint() && state != std::string(kLegacyCheckpointFormat) + "\nnone") throw std::invalid_argument("mechanics checkpoint: not a 'none' backend state");
 }
 
 std::unique_ptr<MechanicsBackend> make_backend(const std::string& name, ActiveStressFactory factory) {

@@ -43,6 +43,7 @@ struct ActiveStressParameters {
   bool symmetry_images = true;
   model::DensityScaleParameters density_scale;
   // SproutStressField speed/accuracy knobs (docs/active_stress.md), its defaults unless set.
+  // far_field = !ActiveStress.exact_sum through the protocol.
   bool far_field = SproutStressParameters{}.far_field;
   double far_field_opening = SproutStressParameters{}.far_field_opening;
   double cell_size = SproutStressParameters{}.cell_size;
@@ -62,6 +63,11 @@ struct SolverParameters {
   // fewer field evaluations (docs/mechanics.md, "Frozen active stress").
   bool frozen_active_stress = true;
   int max_active_stress_refreshes = 10;
+  // Start Newton from the committed state plus the previous solve's increment (scaled by the
+  // ratio of the ramp factors S(t)): in the dashpot regime successive increments are nearly
+  // equal. Tolerances keep their meaning (measured from the committed state). Frozen scheme only;
+  // the small-strain backend never warm-starts.
+  bool warm_start = true;
 };
 
 struct MechanicsParameters {
@@ -91,6 +97,8 @@ struct SolverReport {
   std::uint32_t sprouts = 0;
   std::uint64_t sprout_pairs = 0;  // source × integration point pairs in the last residual
   int field_evaluations = 0;       // batch evaluations of σ_A (with the frozen scheme: passes)
+  int gradient_evaluations = 0;    // of which with ∂σ_A/∂x
+  bool warm_started = false;       // Newton started from the predicted increment
 };
 
 struct Contraction {  // model.md §1, positive when a free face moves towards its symmetry plane
@@ -127,6 +135,9 @@ class MechanicsBackend {
 // Throws std::invalid_argument for another name.
 std::unique_ptr<MechanicsBackend> make_backend(const std::string& name, ActiveStressFactory factory);
 
-inline constexpr const char* kCheckpointFormat = "angio-mechanics/1";
+// /2 adds the warm-start data (the last increment and its ramp factor); /1 states still restore
+// (the next solve then starts cold).
+inline constexpr const char* kCheckpointFormat = "angio-mechanics/2";
+inline constexpr const char* kLegacyCheckpointFormat = "angio-mechanics/1";
 
 }  // namespace angio::mechanics

@@ -58,6 +58,7 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   p.active.decay = a.decay();
   p.active.angular_exponent = a.angular_exponent();
   p.active.cutoff_radius = a.cutoff_radius();
+  p.active.far_field = !a.exact_sum();  // the field's other knobs keep SproutStressField's defaults
   p.active.symmetry_images = a.symmetry_images();
   p.active.time_ramp = a.time_ramp();
   if (a.time_ramp()) {

@@ -136,7 +136,7 @@ v1::Envelope MechanicsHandler::checkpoint() const {
 
 v1::Envelope MechanicsHandler::restore(const v1::Restore& in) {
   require_initialised();
-  if (in.format() != kCheckpointFormat)
+  if (in.format() != kCheckpointFormat && in.format() != kLegacyCheckpointFormat)
     throw ProtocolError(v1::INVALID_ARGUMENT, "restore.format: '" + in.format() + "', expected " + kCheckpointFormat);
   if (in.state().size() < sizeof(std::uint32_t)) throw ProtocolError(v1::INVALID_ARGUMENT, "restore.state: truncated");
   std::uint32_t step;

@@ -405,6 +405,39 @@ TEST(Viscoelastic, PublishedRatioAccumulatesContractionLikeADashpot) {
   EXPECT_EQ(s.mesh.node_count() * 3, b->displacement().size());
 }
 
+TEST(Backend, WarmStartReachesTheColdAnswerWithFewerIterations) {
+  // Dashpot regime, S(t) ramping: solves 2 and 3 start from the scaled previous increment. The
+  // answer must be the cold start's to the solver tolerances, with fewer Newton iterations.
+  auto s = lac_setup({7, 2, 1});
+  auto p = gel_parameters();
+  p.passive.fibres.quadrature_points = 80;
+  MechanicsLoads l;
+  l.time_days = 3.0;
+  l.sprouts = random_sprouts(40, {0, 0, 0}, {10250, 2750, 1500}, 5);
+  auto warm = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
+  warm->initialise(s, p);
+  p.solver.warm_start = false;
+  auto cold = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
+  cold->initialise(s, p);
+  int warm_its = 0, cold_its = 0;
+  for (int i = 0; i < 3; ++i, l.time_days += 0.125) {
+    const auto rw = warm->solve(l, kPublishedDt), rc = cold->solve(l, kPublishedDt);
+    ASSERT_TRUE(rw.report.converged && rc.report.converged);
+    EXPECT_EQ(rw.report.warm_started, i > 0);
+    EXPECT_FALSE(rc.report.warm_started);
+    if (i > 0) warm_its += rw.report.newton_iterations, cold_its += rc.report.newton_iterations;
+    double du = 0, inc = 0;
+    for (std::size_t d = 0; d < rw.displacement.size(); ++d) {
+      du = std::max(du, std::abs(rw.displacement[d] - rc.displacement[d]));
+      inc = std::max(inc, std::abs(rc.displacement_increment[d]));
+    }
+    std::printf("warm start: solve %d, its warm %d cold %d, max |u_warm - u_cold| / max |Δu| = %.2e\n", i + 1,
+                rw.report.newton_iterations, rc.report.newton_iterations, du / inc);
+    EXPECT_LT(du / inc, 1e-5);  // both meet ‖δu‖/‖Δu‖ ≤ 1e-6 (and the 1e-8 residual)
+  }
+  EXPECT_LT(warm_its, cold_its);
+}
+
 TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
   auto s = lac_setup({7, 2, 1});
   auto p = gel_parameters();
@@ -418,8 +451,10 @@ TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
   a->initialise(s, p);
   ASSERT_TRUE(a->solve(l, kPublishedDt).report.converged);
   const std::string state = a->checkpoint();
-  ASSERT_EQ(state.rfind("angio-mechanics/1", 0), 0u);
+  ASSERT_EQ(state.rfind("angio-mechanics/2", 0), 0u);
   const auto ra = a->solve(l, kPublishedDt);
+  // The continuation is warm-started from the checkpointed increment: restore must carry it.
+  EXPECT_TRUE(ra.report.warm_started);
   p.solver.threads = 1;
   auto b = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
   b->initialise(s, p);
@@ -430,9 +465,26 @@ TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
   EXPECT_EQ(0, std::memcmp(ra.displacement.data(), rb.displacement.data(), ra.displacement.size() * sizeof(double)));
   EXPECT_EQ(0, std::memcmp(ra.displacement_increment.data(), rb.displacement_increment.data(),
                            ra.displacement_increment.size() * sizeof(double)));
+  EXPECT_TRUE(rb.report.warm_started);
+  EXPECT_EQ(ra.report.newton_iterations, rb.report.newton_iterations);
   EXPECT_EQ(a->checkpoint(), b->checkpoint());
   EXPECT_THROW(b->restore("angio-growth/1\n"), std::invalid_argument);
   EXPECT_THROW(b->restore(state.substr(0, state.size() - 3)), std::invalid_argument);
+  // A /1 state (no warm-start tail: count, one value per dof, S) restores and solves cold to the
+  // same answer within the solver tolerances.
+  const std::string head2 = "angio-mechanics/2\n";
+  const std::size_t tail = 2 * sizeof(std::uint64_t) + ra.displacement.size() * sizeof(double);
+  const std::string legacy = "angio-mechanics/1\n" + state.substr(head2.size(), state.size() - head2.size() - tail);
+  b->restore(legacy);
+  const auto rl = b->solve(l, kPublishedDt);
+  ASSERT_TRUE(rl.report.converged);
+  EXPECT_FALSE(rl.report.warm_started);
+  double du = 0, inc = 0;
+  for (std::size_t d = 0; d < rl.displacement.size(); ++d) {
+    du = std::max(du, std::abs(rl.displacement[d] - ra.displacement[d]));
+    inc = std::max(inc, std::abs(ra.displacement_increment[d]));
+  }
+  EXPECT_LT(du / inc, 1e-5);
 }
 
 TEST(Backend, BadLoadsAreRejected) {

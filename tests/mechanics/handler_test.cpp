@@ -161,7 +161,7 @@ TEST(MechanicsHandler, CheckpointRestoreGivesBitIdenticalContinuation) {
   const v1::Envelope cp = a.handle(v1::Envelope(
       [] { v1::Envelope e; e.mutable_checkpoint(); return e; }()));
   ASSERT_TRUE(cp.has_checkpoint_reply());
-  EXPECT_EQ(cp.checkpoint_reply().format(), "angio-mechanics/1");
+  EXPECT_EQ(cp.checkpoint_reply().format(), "angio-mechanics/2");
   const std::string next_a = a.handle(solve_envelope(2, 30)).SerializeAsString();
 
   MechanicsHandler b(sprout_field_factory());
