@@ -1,9 +1,10 @@
 # Orchestrator tests: config, supervision and VTK output as unit tests; whole runs of angio-run
 # (with the fake service, and with the real services once they are built) as e2e tests.
 angio_add_test(orchestrator_unit_tests
-  SOURCES config_test.cpp child_process_test.cpp vtk_writer_test.cpp
+  SOURCES config_test.cpp child_process_test.cpp vtk_writer_test.cpp e2e_support.cpp
   LIBS angio::orchestrator)
 target_compile_definitions(orchestrator_unit_tests PRIVATE
+  ANGIO_RUN_EXE="$<TARGET_FILE:angio-run>"  # e2e_support.cpp is shared; the unit tests never start angio-run
   ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   ANGIO_CHECK_VTK="${CMAKE_CURRENT_SOURCE_DIR}/check_vtk.py")
 

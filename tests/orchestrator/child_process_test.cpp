@@ -9,6 +9,7 @@
 #include <fstream>
 #include <thread>
 
+#include "e2e_support.hpp"
 #include "orchestrator/supervision/child_process.hpp"
 
 namespace fs = std::filesystem;
@@ -22,15 +23,7 @@ std::string log_file(const char* name) {
       .string();
 }
 
-bool process_gone(pid_t pid) {
-  // A zombie that nobody reaps (no init in a container) counts as gone: it runs no code.
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  if (!stat) return true;
-  std::string s;
-  std::getline(stat, s);
-  const auto close = s.rfind(')');
-  return close != std::string::npos && close + 2 < s.size() && s[close + 2] == 'Z';
-}
+using angio::test::process_gone;
 
 TEST(ChildProcess, ReportsExitStatusAndCapturesOutput) {
   const auto log = log_file("exit");

@@ -67,6 +67,7 @@ int AngioRun::wait(double timeout_seconds) {
 void AngioRun::signal(int sig) const { ::kill(process_->pid(), sig); }
 
 bool process_gone(pid_t pid) {
+  // A zombie that nobody reaps (no init in a container) counts as gone: it runs no code.
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
   if (!stat) return true;
   std::string s;
