@@ -131,10 +131,10 @@ void FiniteStrainBackend::initialise(const MechanicsSetup& setup, const Mechanic
   geometry::validate(s->setup.mesh);
   if (s->setup.mesh.element_count() == 0) throw std::invalid_argument("mechanics: the mesh has no elements");
   const auto& sp = p.solver;
-  if (sp.max_iterations < 1) throw std::invalid_argument("mechanics.solver.max_newton_iterations: must be >= 1");
-  if (!(sp.residual_tolerance > 0) || !(sp.displacement_tolerance > 0))
+  if (sp.newton.max_iterations < 1) throw std::invalid_argument("mechanics.solver.max_newton_iterations: must be >= 1");
+  if (!(sp.newton.residual_tolerance > 0) || !(sp.newton.displacement_tolerance > 0))
     throw std::invalid_argument("mechanics.solver: tolerances must be > 0");
-  if (sp.max_cutbacks < 0) throw std::invalid_argument("mechanics.solver.max_cutbacks: must be >= 0");
+  if (sp.newton.max_cutbacks < 0) throw std::invalid_argument("mechanics.solver.max_cutbacks: must be >= 0");
   const auto& a = p.active;
   if (!(a.magnitude >= 0) || !(a.decay >= 0) || !(a.angular_exponent >= 0) || !(a.cutoff_radius >= 0))
     throw std::invalid_argument("mechanics.active_stress: a, b, N and the cutoff must be >= 0");
@@ -232,12 +232,7 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
   Eigen::VectorXd x(problem.size());
   for (Eigen::Index f = 0; f < problem.size(); ++f) x(f) = s.u[s.constraints->free_dofs()[f]];
   const auto& sp = s.parameters.solver;
-  NewtonSettings ns;
-  ns.max_iterations = sp.max_iterations;
-  ns.residual_tolerance = sp.residual_tolerance;
-  ns.displacement_tolerance = sp.displacement_tolerance;
-  ns.line_search = sp.line_search;
-  ns.max_cutbacks = sp.max_cutbacks;
+  const NewtonSettings& ns = sp.newton;
   NewtonReport nr;
   const bool frozen = sp.frozen_active_stress && source != nullptr;
   if (!linearised_ && !frozen) {

@@ -22,6 +22,7 @@
 #include "mechanics_service/materials/maxwell_viscoelastic.hpp"
 #include "mechanics_service/materials/passive_mixture.hpp"
 #include "mechanics_service/solver/linear_solver.hpp"
+#include "mechanics_service/solver/newton_solver.hpp"
 #include "model/density_scale.hpp"
 
 namespace angio::mechanics {
@@ -51,11 +52,7 @@ struct ActiveStressParameters {
 };
 
 struct SolverParameters {
-  int max_iterations = 25;
-  double residual_tolerance = 1e-8;
-  double displacement_tolerance = 1e-6;
-  bool line_search = true;
-  int max_cutbacks = 5;
+  NewtonSettings newton;  // iterations, tolerances, line search, cut-backs
   LinearSolverKind linear_solver = LinearSolverKind::automatic;
   int threads = 0;  // 0 = all cores
   // Evaluate σ_A once per Newton pass and expand it to first order in the positions (refreshed

@@ -79,12 +79,12 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   if (s.max_newton_iterations() < 1) bad("solver.max_newton_iterations", "must be >= 1");
   positive("solver.residual_tolerance", s.residual_tolerance());
   positive("solver.displacement_tolerance", s.displacement_tolerance());
-  p.solver.max_iterations = int(s.max_newton_iterations());
-  p.solver.residual_tolerance = s.residual_tolerance();
-  p.solver.displacement_tolerance = s.displacement_tolerance();
-  p.solver.line_search = s.line_search();
+  p.solver.newton.max_iterations = int(s.max_newton_iterations());
+  p.solver.newton.residual_tolerance = s.residual_tolerance();
+  p.solver.newton.displacement_tolerance = s.displacement_tolerance();
+  p.solver.newton.line_search = s.line_search();
   if (s.max_cutbacks() > 30) bad("solver.max_cutbacks", "must be <= 30");
-  p.solver.max_cutbacks = int(s.max_cutbacks());
+  p.solver.newton.max_cutbacks = int(s.max_cutbacks());
   p.solver.threads = int(s.threads());
   switch (s.linear_solver()) {
     case v1::LINEAR_SOLVER_UNSPECIFIED:

@@ -16,8 +16,8 @@ inline MechanicsParameters elastic_parameters(double e, double nu) {
   p.viscoelastic.enabled = false;
   p.active.time_ramp = false;
   // Tight, yet above the roundoff floor of small-strain residuals (~1e-12 of the first one).
-  p.solver.residual_tolerance = 1e-10;
-  p.solver.displacement_tolerance = 1e-9;
+  p.solver.newton.residual_tolerance = 1e-10;
+  p.solver.newton.displacement_tolerance = 1e-9;
   p.solver.threads = 2;
   return p;
 }

@@ -176,8 +176,8 @@ TEST(FiniteStrainAssembly, TangentMatchesFiniteDifferencesOfResidual) {
 
 TEST(NewtonSolver, ConvergesQuadraticallyOnHyperelasticProblem) {
   auto p = elastic_parameters(1.0, 0.3);
-  p.solver.residual_tolerance = 1e-13;  // finite strain: no small-strain roundoff floor here
-  p.solver.displacement_tolerance = 1e-12;
+  p.solver.newton.residual_tolerance = 1e-13;  // finite strain: no small-strain roundoff floor here
+  p.solver.newton.displacement_tolerance = 1e-12;
   auto b = make(uniaxial_setup(1.6, 3), p);
   const MechanicsResult r = b->solve({}, 1.0);
   ASSERT_TRUE(r.report.converged) << r.report.message;
@@ -199,7 +199,7 @@ TEST(NewtonSolver, ConvergesQuadraticallyOnHyperelasticProblem) {
 
 TEST(NewtonSolver, TooLargeStepCutsBackAndSucceeds) {
   auto p = elastic_parameters(1.0, 0.3);
-  p.solver.max_iterations = 8;
+  p.solver.newton.max_iterations = 8;
   // Moving the x_max face to 4× the length in one step stretches the last element layer 13-fold
   // on the first trial state: Newton cannot get back from there in 8 iterations.
   const double lambda = 4.0;
@@ -211,7 +211,7 @@ TEST(NewtonSolver, TooLargeStepCutsBackAndSucceeds) {
   const Uniaxial cf = uniaxial_closed_form(1.0, 0.3, lambda);
   EXPECT_NEAR(b->passive_cauchy_stress(0, 0)(0, 0) / cf.sxx, 1.0, 1e-8);
 
-  p.solver.max_cutbacks = 0;
+  p.solver.newton.max_cutbacks = 0;
   auto c = make(uniaxial_setup(0.2, 4), p);  // compression past the first node layer: inverted
   const MechanicsResult f = c->solve({}, 1.0);
   EXPECT_FALSE(f.report.converged);
