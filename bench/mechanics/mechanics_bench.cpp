@@ -52,13 +52,13 @@ Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_p
         LinearSolverKind linear = LinearSolverKind::automatic, bool frozen = true, bool far_field = true,
         int solve_index = 1, bool warm_start = true, bool fast_cells = false) {
   MechanicsParameters p;
-  p.active.far_field = far_field;
-  if (fast_cells) p.active.cell_size = 625, p.active.far_field_opening = 2;
+  p.active.field.far_field = far_field;
+  if (fast_cells) p.active.field.cell_size = 625, p.active.field.far_field_opening = 2;
   p.solver.linear_solver = linear;
   p.solver.frozen_active_stress = frozen;
   p.solver.warm_start = warm_start;
   p.viscoelastic = {true, 1.08, 0.0, 1.0};
-  p.active.cutoff_radius = cutoff;
+  p.active.field.cutoff_radius = cutoff;
   p.passive.fibres.quadrature_points = fibre_points;
   auto b = make_backend("finite_strain", sprout_field_factory());
   b->initialise(lac(n), p);

@@ -136,7 +136,8 @@ void FiniteStrainBackend::initialise(const MechanicsSetup& setup, const Mechanic
     throw std::invalid_argument("mechanics.solver: tolerances must be > 0");
   if (sp.newton.max_cutbacks < 0) throw std::invalid_argument("mechanics.solver.max_cutbacks: must be >= 0");
   const auto& a = p.active;
-  if (!(a.magnitude >= 0) || !(a.decay >= 0) || !(a.angular_exponent >= 0) || !(a.cutoff_radius >= 0))
+  const auto& f = a.field;
+  if (!(f.magnitude >= 0) || !(f.decay >= 0) || !(f.angular_exponent >= 0) || !(f.cutoff_radius >= 0))
     throw std::invalid_argument("mechanics.active_stress: a, b, N and the cutoff must be >= 0");
   if (a.time_ramp && !(a.ramp[3] > 0)) throw std::invalid_argument("mechanics.active_stress.ramp: width must be > 0");
   s->threads = sp.threads > 0 ? sp.threads : omp_get_max_threads();
@@ -208,21 +209,13 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
       for (int a = 0; a < 8; ++a) r += ref[e].shape[q](a) * rho[mesh.elements[e][a]];
       scale[kGaussPoints * e + q] = ramp * model::density_scale(r, ap.density_scale);
     }
-  SproutStressParameters fp;
-  fp.magnitude = ap.magnitude;
-  fp.decay = ap.decay;
-  fp.angular_exponent = ap.angular_exponent;
-  fp.cutoff_radius = ap.cutoff_radius;
-  fp.far_field = ap.far_field;
-  fp.far_field_opening = ap.far_field_opening;
-  fp.cell_size = ap.cell_size;
-  fp.cutoff_taper = ap.cutoff_taper;
-  if (ap.symmetry_images) fp.mirror_planes = s.setup.mirror_planes;
+  SproutStressParameters fp = ap.field;
+  fp.mirror_planes = ap.symmetry_images ? s.setup.mirror_planes : std::vector<MirrorPlane>{};
   MechanicsResult out;
   out.report.sprouts = std::uint32_t(sprouts.size());
   const auto t_field = std::chrono::steady_clock::now();
   std::unique_ptr<ActiveStressSource> source;
-  if (!sprouts.empty() && ap.magnitude > 0) source = factory_(sprouts, fp);
+  if (!sprouts.empty() && ap.field.magnitude > 0) source = factory_(sprouts, fp);
   out.times.active_stress += since(t_field);
 
   s.assembly->set_solve(phi, scale, source.get(), dt);

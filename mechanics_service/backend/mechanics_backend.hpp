@@ -35,20 +35,14 @@ struct MechanicsSetup {
 };
 
 struct ActiveStressParameters {
-  double magnitude = 3.72e-12;     // a, MPa
-  double decay = 0.004;            // b, 1/µm
-  double angular_exponent = 2.0;   // N
+  // Eq. (8) and the field's speed/accuracy knobs (a, b, N, cutoff, far field: docs/active_stress.md),
+  // with SproutStressField's defaults unless set; far_field = !ActiveStress.exact_sum through the
+  // protocol. Its mirror planes are ignored: the backend takes them from the setup.
+  SproutStressParameters field;
   bool time_ramp = true;           // S(t)
   std::array<double, 4> ramp{-0.004, 1.0081, 3.0, 0.5436};
-  double cutoff_radius = 0.0;      // µm; 0 = every pair
   bool symmetry_images = true;
   model::DensityScaleParameters density_scale;
-  // SproutStressField speed/accuracy knobs (docs/active_stress.md), its defaults unless set.
-  // far_field = !ActiveStress.exact_sum through the protocol.
-  bool far_field = SproutStressParameters{}.far_field;
-  double far_field_opening = SproutStressParameters{}.far_field_opening;
-  double cell_size = SproutStressParameters{}.cell_size;
-  double cutoff_taper = SproutStressParameters{}.cutoff_taper;
 };
 
 struct SolverParameters {

@@ -54,11 +54,11 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   non_negative("active_stress.decay", a.decay());
   non_negative("active_stress.angular_exponent", a.angular_exponent());
   non_negative("active_stress.cutoff_radius", a.cutoff_radius());
-  p.active.magnitude = a.magnitude();
-  p.active.decay = a.decay();
-  p.active.angular_exponent = a.angular_exponent();
-  p.active.cutoff_radius = a.cutoff_radius();
-  p.active.far_field = !a.exact_sum();  // the field's other knobs keep SproutStressField's defaults
+  p.active.field.magnitude = a.magnitude();
+  p.active.field.decay = a.decay();
+  p.active.field.angular_exponent = a.angular_exponent();
+  p.active.field.cutoff_radius = a.cutoff_radius();
+  p.active.field.far_field = !a.exact_sum();  // the field's other knobs keep SproutStressField's defaults
   p.active.symmetry_images = a.symmetry_images();
   p.active.time_ramp = a.time_ramp();
   if (a.time_ramp()) {

@@ -232,7 +232,7 @@ TEST(ActiveStress, OneSproutGivesTheSymmetricFan) {
                    {"y_min", FaceConstraint::fixed}, {"y_max", FaceConstraint::fixed},
                    {"z_min", FaceConstraint::fixed}, {"z_max", FaceConstraint::fixed}});
   auto p = elastic_parameters(1e-5, 0.2);
-  p.active.magnitude = 2e-7;
+  p.active.field.magnitude = 2e-7;
   p.active.symmetry_images = false;
   auto b = make(s, p);
   MechanicsLoads l;
@@ -272,7 +272,7 @@ TEST(ActiveStress, ImagesMakeTheEighthModelMatchTheFullGel) {
                                     {Vec3(60, 80, 110), Vec3(-1, 1, 1).normalized()}};
   auto p = elastic_parameters(1e-5, 0.25);
   p.passive.fibres = {1e-4, 2.5, 80};
-  p.active.magnitude = 5e-8;
+  p.active.field.magnitude = 5e-8;
   MechanicsSetup eighth;
   eighth.mesh = make_box_mesh({0, 0, 0}, half, {4, 3, 2});
   eighth.faces = faces({{"x_min", FaceConstraint::fixed}, {"x_max", FaceConstraint::symmetry},
@@ -312,7 +312,7 @@ TEST(FiniteStrainBlock, MeshRefinementIsSecondOrder) {
                      {"z_min", FaceConstraint::symmetry}});
     s.mirror_planes = {{0, 0.0}, {1, 0.0}, {2, 0.0}};
     auto p = elastic_parameters(1e-5, 0.3);
-    p.active.magnitude = 3e-8;
+    p.active.field.magnitude = 3e-8;
     auto b = make(s, p);
     MechanicsLoads l;
     l.sprouts = {{Vec3(480, 130, 85), Vec3(-1, 0.2, 0.1).normalized()}};
@@ -352,7 +352,7 @@ TEST(Contraction, UncIsSymmetricUnderTheXYSwap) {
   auto p = gel_parameters();
   p.passive.fibres.quadrature_points = 80;
   p.active.time_ramp = false;
-  p.active.magnitude = 3.72e-12;
+  p.active.field.magnitude = 3.72e-12;
   auto b = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
   b->initialise(s, p);
   auto sp = random_sprouts(15, {0, 0, 0}, {1000, 1000, 400}, 11);

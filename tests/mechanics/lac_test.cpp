@@ -27,7 +27,7 @@ TEST(LacGel, FirstLoadedSolveConvergesTightlyAndContractsInwards) {
   auto s = lac_setup({28, 7, 4});
   ASSERT_EQ(s.mesh.element_count(), 784u);
   auto p = gel_parameters();
-  p.active.cutoff_radius = 2800;
+  p.active.field.cutoff_radius = 2800;
   auto b = make_backend("finite_strain", sprout_field_factory());
   b->initialise(s, p);
   MechanicsLoads init;  // the initial no-load solve
@@ -57,8 +57,8 @@ TEST(LacGel, ProductionFieldAgreesWithTheDirectSumAtSolveLevel) {
   auto p = gel_parameters();
   p.passive.fibres.quadrature_points = 80;
   p.active.time_ramp = false;
-  p.active.cutoff_radius = 0;  // every pair, exactly: the two must agree to roundoff
-  p.active.far_field = false;
+  p.active.field.cutoff_radius = 0;  // every pair, exactly: the two must agree to roundoff
+  p.active.field.far_field = false;
   MechanicsLoads l;
   l.sprouts = random_sprouts(60, kGelLo, kGelHi, 4);
   auto a = make_backend("finite_strain", sprout_field_factory());
