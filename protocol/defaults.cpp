@@ -86,6 +86,7 @@ v1::MechanicsConfig default_mechanics_config() {
   s->set_line_search(true);
   s->set_max_cutbacks(5);
   s->set_linear_solver(v1::AUTO);
+  s->set_active_stress_tolerance(1e-5);
   s->set_threads(0);
   m.set_solves_per_step(1);
   return m;

@@ -81,10 +81,10 @@ Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_p
 
 void row(const char* mesh, const char* which, std::size_t elements, std::size_t ns, const Run& x) {
   const auto& t = x.r.times;
-  std::printf("| %s | %s | %zu | %zu | %d | %d (%d) | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", mesh, which,
-              elements, ns, x.r.report.newton_iterations, x.r.report.field_evaluations,
-              x.r.report.gradient_evaluations, t.active_stress, t.assembly, t.factorisation, t.linear_solve,
-              x.seconds, x.cpu_seconds);
+  std::printf("| %s | %s | %zu | %zu | %d | %d (%d) | %.1e | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", mesh,
+              which, elements, ns, x.r.report.newton_iterations, x.r.report.field_evaluations,
+              x.r.report.gradient_evaluations, x.r.report.active_stress_linearisation_error, t.active_stress,
+              t.assembly, t.factorisation, t.linear_solve, x.seconds, x.cpu_seconds);
 }
 
 }  // namespace
@@ -116,8 +116,8 @@ int main(int argc, char** argv) {
   }
   if (!accuracy_only) {
   std::printf("### Time per solve (s): protocol defaults (no cutoff, far field on)\n\n");
-  std::printf("| mesh | solve | elements | sprouts | Newton its | field evals (with gradient) | active stress | assembly | factorisation | solve | total wall | total CPU |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | solve | elements | sprouts | Newton its | field evals (with gradient) | σ_A linearisation error | active stress | assembly | factorisation | solve | total wall | total CPU |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   struct M { const char* name; std::array<int, 3> n; };
   const std::vector<M> meshes = quick ? std::vector<M>{{"28×7×4", {28, 7, 4}}}
                                       : std::vector<M>{{"28×7×4", {28, 7, 4}}, {"56×14×4 (4×)", {56, 14, 4}},

@@ -53,7 +53,7 @@ class FeProblem final : public NonlinearProblem {
     const AssemblyEvaluation ev = a_.evaluate(full(x, load), load, with_tangent);
     times_.active_stress += ev.active_seconds;
     times_.assembly += ev.element_seconds;
-    if (ev.sprout_pairs > 0) {
+    if (ev.field_evaluated && ev.sprout_pairs > 0) {
       report_.sprout_pairs = ev.sprout_pairs;
       ++report_.field_evaluations;
     }
@@ -218,16 +218,24 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
   if (!sprouts.empty() && ap.field.magnitude > 0) source = factory_(sprouts, fp);
   out.times.active_stress += since(t_field);
 
-  s.assembly->set_solve(phi, scale, source.get(), dt);
+  const auto& sp = s.parameters.solver;
+  const bool frozen = sp.frozen_active_stress && source != nullptr;
+  std::unique_ptr<ActiveStressSource> near;
+  if (frozen && sp.split_active_stress && !linearised_) {
+    const auto t_near = std::chrono::steady_clock::now();
+    const double b = fp.decay;
+    const double radius = sp.near_radius > 0 ? sp.near_radius : (b > 0 ? 1.6 / b : 400.0);
+    near = source->near_part(radius, sp.near_taper);
+    out.times.active_stress += since(t_near);
+  }
+  s.assembly->set_solve(phi, scale, source.get(), dt, near.get());
   s.assembly->begin_solve(s.u);
 
   FeProblem problem(*s.assembly, *s.constraints, *s.tangent, s.u, out.times, out.report);
   Eigen::VectorXd x(problem.size());
   for (Eigen::Index f = 0; f < problem.size(); ++f) x(f) = s.u[s.constraints->free_dofs()[f]];
-  const auto& sp = s.parameters.solver;
   const NewtonSettings& ns = sp.newton;
   NewtonReport nr;
-  const bool frozen = sp.frozen_active_stress && source != nullptr;
   if (!linearised_ && !frozen) {
     NewtonSolver newton(ns, *s.linear);
     nr = newton.solve(problem, x);
@@ -284,7 +292,18 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
           all.factorisation_seconds += pr.factorisation_seconds;
           all.solve_seconds += pr.solve_seconds;
         }
+        out.report.active_stress_linearisation_error = 0;
         if (!all.converged || (pass > 0 && pr.iterations == 0) || reference == 0) break;
+        // The pass converged on the expansion; if that is within tolerance of the true field at
+        // the end state, the refresh would change nothing that matters: accept it.
+        if (sp.active_stress_tolerance > 0) {
+          const double error = s.assembly->linearisation_error(problem.full(xs, 1.0), sp.linearisation_check_points,
+                                                               out.times.active_stress);
+          if (error <= sp.active_stress_tolerance) {
+            out.report.active_stress_linearisation_error = error;
+            break;
+          }
+        }
         if (pass + 1 >= sp.max_active_stress_refreshes) {
           all.converged = false;
           all.message = "active stress refreshes exhausted (" + std::to_string(pass + 1) + ")";

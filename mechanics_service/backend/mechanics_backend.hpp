@@ -54,6 +54,17 @@ struct SolverParameters {
   // fewer field evaluations (docs/mechanics.md, "Frozen active stress").
   bool frozen_active_stress = true;
   int max_active_stress_refreshes = 10;
+  // Split σ_A = σ_near + σ_rest (frozen scheme only): the sources within near_radius are summed
+  // exactly on every residual, only the smooth remainder is linearised. A pass then ends the
+  // solve without refreshing the field when the expansion's error, measured against the true
+  // field at linearisation_check_points Gauss points (the farthest-moved first), is at most
+  // active_stress_tolerance (relative, per point). Tolerance 0 = refresh until the true residual
+  // converges (the strict scheme). docs/mechanics.md, "Split active stress".
+  bool split_active_stress = true;
+  double active_stress_tolerance = 1e-5;
+  double near_radius = 0;  // µm; 0 = 1.6/b (400 µm for the model's b), 400 µm if b = 0
+  double near_taper = 0.5;  // share of near_radius over which σ_near tapers off (C¹)
+  std::size_t linearisation_check_points = 512;
   // Start Newton from the committed state plus the previous solve's increment (scaled by the
   // ratio of the ramp factors S(t)): in the dashpot regime successive increments are nearly
   // equal. Tolerances keep their meaning (measured from the committed state). Frozen scheme only;
@@ -90,6 +101,9 @@ struct SolverReport {
   int field_evaluations = 0;       // batch evaluations of σ_A (with the frozen scheme: passes)
   int gradient_evaluations = 0;    // of which with ∂σ_A/∂x
   bool warm_started = false;       // Newton started from the predicted increment
+  // Measured ‖σ_model − σ_A‖/‖σ_A‖ (worst checked Gauss point) of the frozen expansion the solve
+  // ended on; 0 when the solve ended on a refresh (the true field) or did not freeze σ_A.
+  double active_stress_linearisation_error = 0;
 };
 
 struct Contraction {  // model.md §1, positive when a free face moves towards its symmetry plane

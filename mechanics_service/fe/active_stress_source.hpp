@@ -17,6 +17,14 @@ class ActiveStressSource {
   // out[i] for points[i]; deterministic whatever the thread count.
   virtual void evaluate(const std::vector<Vec3>& points, bool with_gradient,
                         std::vector<StressSample>& out) const = 0;
+  // The same sum restricted to the sources within `radius` of each point, with a C¹ taper over
+  // the outer `taper` share of the radius: the near part σ_near of the split
+  // σ_A = σ_near + σ_rest that lets the solver linearise only the smooth remainder
+  // (docs/mechanics.md, "Split active stress"). Null when a source cannot split; the solver then
+  // linearises the whole field.
+  virtual std::unique_ptr<ActiveStressSource> near_part(double /*radius*/, double /*taper*/) const {
+    return nullptr;
+  }
 };
 
 // Builds the source for one solve's sprouts (positions fixed during the solve).

@@ -1,5 +1,6 @@
 #include "mechanics_service/fe/finite_strain_assembly.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -32,7 +33,8 @@ FiniteStrainAssembly::FiniteStrainAssembly(const geometry::HexMesh& mesh,
 }
 
 void FiniteStrainAssembly::set_solve(const std::vector<double>& phi, const std::vector<double>& active_scale,
-                                     const ActiveStressSource* source, double dt) {
+                                     const ActiveStressSource* source, double dt,
+                                     const ActiveStressSource* near) {
   if (phi.size() != mesh_.element_count()) throw std::invalid_argument("assembly: φ needs one value per element");
   if (active_scale.size() != kGaussPoints * mesh_.element_count())
     throw std::invalid_argument("assembly: active scale needs one value per Gauss point");
@@ -40,6 +42,8 @@ void FiniteStrainAssembly::set_solve(const std::vector<double>& phi, const std::
   phi_ = phi;
   active_scale_ = active_scale;
   source_ = source;
+  near_ = source ? near : nullptr;
+  frozen_ = false;
   dt_ = dt;
 }
 
@@ -88,18 +92,68 @@ double FiniteStrainAssembly::freeze_active_stress(const std::vector<double>& u, 
   const auto t0 = std::chrono::steady_clock::now();
   const bool keep_gradient = !with_gradient && frozen_ && frozen_samples_.size() == kGaussPoints * mesh_.element_count();
   frozen_at_ = gauss_point_positions(u);
+  std::vector<StressSample> fresh;
+  source_->evaluate(frozen_at_, !keep_gradient, fresh);
+  if (near_) {  // the expansion is of σ_rest = σ_A − σ_near
+    near_->evaluate(frozen_at_, !keep_gradient, near_samples_);
+    for (std::size_t g = 0; g < fresh.size(); ++g) {
+      fresh[g].stress -= near_samples_[g].stress;
+      if (!keep_gradient)
+        for (int k = 0; k < 3; ++k) fresh[g].gradient[k] -= near_samples_[g].gradient[k];
+    }
+  }
   if (keep_gradient) {
-    std::vector<StressSample> fresh;
-    source_->evaluate(frozen_at_, false, fresh);
     for (std::size_t g = 0; g < fresh.size(); ++g) {
       frozen_samples_[g].stress = fresh[g].stress;
       frozen_samples_[g].pairs = fresh[g].pairs;
     }
   } else {
-    source_->evaluate(frozen_at_, true, frozen_samples_);
+    frozen_samples_ = std::move(fresh);
   }
   frozen_ = true;
   return seconds_since(t0);
+}
+
+double FiniteStrainAssembly::linearisation_error(const std::vector<double>& u, std::size_t sample,
+                                                 double& seconds) const {
+  if (!frozen_ || !source_) return 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto x = gauss_point_positions(u);
+  // The error grows with the distance from the expansion point: check the farthest points, then
+  // an even spread (the order is a total one, so the sample is deterministic).
+  std::vector<std::size_t> order(x.size());
+  for (std::size_t g = 0; g < x.size(); ++g) order[g] = g;
+  const std::size_t far = std::min(x.size(), sample / 2);
+  std::partial_sort(order.begin(), order.begin() + far, order.end(), [&](std::size_t a, std::size_t b) {
+    const double da = (x[a] - frozen_at_[a]).squaredNorm(), db = (x[b] - frozen_at_[b]).squaredNorm();
+    return da != db ? da > db : a < b;
+  });
+  std::vector<std::size_t> chosen(order.begin(), order.begin() + far);
+  const std::size_t spread = sample - far;
+  if (spread > 0 && x.size() > far) {
+    std::sort(order.begin() + far, order.end());
+    const std::size_t rest = x.size() - far, step = std::max<std::size_t>(1, rest / spread);
+    for (std::size_t i = 0; i < rest && chosen.size() < sample; i += step) chosen.push_back(order[far + i]);
+  }
+  std::vector<Vec3> points;
+  for (std::size_t g : chosen) points.push_back(x[g]);
+  std::vector<StressSample> truth, near;
+  source_->evaluate(points, false, truth);
+  if (near_) near_->evaluate(points, false, near);
+  double largest = 0;
+  for (const auto& t : truth) largest = std::max(largest, t.stress.norm());
+  double worst = 0;
+  for (std::size_t i = 0; i < chosen.size(); ++i) {
+    const std::size_t g = chosen[i];
+    const StressSample& f = frozen_samples_[g];
+    const Vec3 d = x[g] - frozen_at_[g];
+    Mat3 model = f.stress + f.gradient[0] * d(0) + f.gradient[1] * d(1) + f.gradient[2] * d(2);
+    if (near_) model += near[i].stress;
+    const double scale = std::max(truth[i].stress.norm(), 1e-3 * largest);
+    if (scale > 0) worst = std::max(worst, (model - truth[i].stress).norm() / scale);
+  }
+  seconds += seconds_since(t0);
+  return worst;
 }
 
 std::uint64_t FiniteStrainAssembly::frozen_pairs() const {
@@ -145,8 +199,18 @@ AssemblyEvaluation FiniteStrainAssembly::evaluate(const std::vector<double>& u, 
       samples_[g].stress = f.stress + f.gradient[0] * d(0) + f.gradient[1] * d(1) + f.gradient[2] * d(2);
       samples_[g].gradient = f.gradient;
     }
+    if (near_) {  // the near part exactly, at the current positions
+      near_->evaluate(x, with_tangent, near_samples_);
+      for (std::size_t g = 0; g < x.size(); ++g) {
+        samples_[g].stress += near_samples_[g].stress;
+        if (with_tangent)
+          for (int k = 0; k < 3; ++k) samples_[g].gradient[k] += near_samples_[g].gradient[k];
+        out.sprout_pairs += near_samples_[g].pairs;
+      }
+    }
   } else if (active) {
     source_->evaluate(gauss_point_positions(u), with_tangent, samples_);
+    out.field_evaluated = true;
     for (const auto& s : samples_) out.sprout_pairs += s.pairs;
   }
   out.active_seconds = seconds_since(t0);

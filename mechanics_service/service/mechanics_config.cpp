@@ -86,6 +86,8 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   if (s.max_cutbacks() > 30) bad("solver.max_cutbacks", "must be <= 30");
   p.solver.newton.max_cutbacks = int(s.max_cutbacks());
   p.solver.threads = int(s.threads());
+  non_negative("solver.active_stress_tolerance", s.active_stress_tolerance());
+  p.solver.active_stress_tolerance = s.active_stress_tolerance();
   switch (s.linear_solver()) {
     case v1::LINEAR_SOLVER_UNSPECIFIED:
     case v1::AUTO: p.solver.linear_solver = LinearSolverKind::automatic; break;

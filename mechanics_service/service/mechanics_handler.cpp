@@ -26,6 +26,9 @@ void to_proto(const SolverReport& r, v1::SolverReport& out) {
   out.set_message(r.message);
   out.set_sprouts(r.sprouts);
   out.set_sprout_pairs_evaluated(r.sprout_pairs);
+  out.set_field_evaluations(std::uint32_t(r.field_evaluations));
+  out.set_gradient_evaluations(std::uint32_t(r.gradient_evaluations));
+  out.set_active_stress_linearisation_error(r.active_stress_linearisation_error);
 }
 
 void MechanicsHandler::require_initialised() const {

@@ -91,6 +91,7 @@ const std::map<std::string, Range>& field_ranges() {
       {"mechanics.solver.residual_tolerance", kPositive},
       {"mechanics.solver.displacement_tolerance", kPositive},
       {"mechanics.solver.energy_tolerance", kNonNegative},  // 0 = not checked,
+      {"mechanics.solver.active_stress_tolerance", kNonNegative},  // 0 = strict refreshes
       {"mechanics.solves_per_step", Range{1, kInf, false, false}},
   };
   return ranges;

@@ -59,6 +59,7 @@ TEST(LacGel, ProductionFieldAgreesWithTheDirectSumAtSolveLevel) {
   p.active.time_ramp = false;
   p.active.field.cutoff_radius = 0;  // every pair, exactly: the two must agree to roundoff
   p.active.field.far_field = false;
+  p.solver.active_stress_tolerance = 0;  // refresh to the true field: no linearisation error either
   MechanicsLoads l;
   l.sprouts = random_sprouts(60, kGelLo, kGelHi, 4);
   auto a = make_backend("finite_strain", sprout_field_factory());
