@@ -135,6 +135,12 @@ void FiniteStrainBackend::initialise(const MechanicsSetup& setup, const Mechanic
   if (!(sp.newton.residual_tolerance > 0) || !(sp.newton.displacement_tolerance > 0))
     throw std::invalid_argument("mechanics.solver: tolerances must be > 0");
   if (sp.newton.max_cutbacks < 0) throw std::invalid_argument("mechanics.solver.max_cutbacks: must be >= 0");
+  if (!(sp.active_stress_tolerance >= 0) || !std::isfinite(sp.active_stress_tolerance))
+    throw std::invalid_argument("mechanics.solver.active_stress_tolerance: must be finite and >= 0");
+  if (!(sp.near_radius >= 0) || !std::isfinite(sp.near_radius) || !(sp.near_taper >= 0 && sp.near_taper < 1))
+    throw std::invalid_argument("mechanics.solver: near_radius must be >= 0 and near_taper in [0, 1)");
+  if (sp.linearisation_check_points < 1)
+    throw std::invalid_argument("mechanics.solver.linearisation_check_points: must be >= 1");
   const auto& a = p.active;
   const auto& f = a.field;
   if (!(f.magnitude >= 0) || !(f.decay >= 0) || !(f.angular_exponent >= 0) || !(f.cutoff_radius >= 0))

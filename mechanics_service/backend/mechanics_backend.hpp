@@ -57,9 +57,10 @@ struct SolverParameters {
   // Split σ_A = σ_near + σ_rest (frozen scheme only): the sources within near_radius are summed
   // exactly on every residual, only the smooth remainder is linearised. A pass then ends the
   // solve without refreshing the field when the expansion's error, measured against the true
-  // field at linearisation_check_points Gauss points (the farthest-moved first), is at most
-  // active_stress_tolerance (relative, per point). Tolerance 0 = refresh until the true residual
-  // converges (the strict scheme). docs/mechanics.md, "Split active stress".
+  // field at linearisation_check_points Gauss points (half of them the farthest-moved), is at
+  // most active_stress_tolerance (relative Frobenius over those points). Tolerance 0 = refresh
+  // until the true residual converges (the strict scheme). docs/mechanics.md, "Split active
+  // stress".
   bool split_active_stress = true;
   double active_stress_tolerance = 1e-5;
   double near_radius = 0;  // µm; 0 = 1.6/b (400 µm for the model's b), 400 µm if b = 0
@@ -101,8 +102,8 @@ struct SolverReport {
   int field_evaluations = 0;       // batch evaluations of σ_A (with the frozen scheme: passes)
   int gradient_evaluations = 0;    // of which with ∂σ_A/∂x
   bool warm_started = false;       // Newton started from the predicted increment
-  // Measured ‖σ_model − σ_A‖/‖σ_A‖ (worst checked Gauss point) of the frozen expansion the solve
-  // ended on; 0 when the solve ended on a refresh (the true field) or did not freeze σ_A.
+  // Measured relative error of the frozen expansion the solve ended on (Frobenius over the checked
+  // Gauss points); 0 when the solve ended on a refresh (the true field) or did not freeze σ_A.
   double active_stress_linearisation_error = 0;
 };
 

@@ -140,20 +140,18 @@ double FiniteStrainAssembly::linearisation_error(const std::vector<double>& u, s
   std::vector<StressSample> truth, near;
   source_->evaluate(points, false, truth);
   if (near_) near_->evaluate(points, false, near);
-  double largest = 0;
-  for (const auto& t : truth) largest = std::max(largest, t.stress.norm());
-  double worst = 0;
+  double error2 = 0, norm2 = 0;
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     const std::size_t g = chosen[i];
     const StressSample& f = frozen_samples_[g];
     const Vec3 d = x[g] - frozen_at_[g];
     Mat3 model = f.stress + f.gradient[0] * d(0) + f.gradient[1] * d(1) + f.gradient[2] * d(2);
     if (near_) model += near[i].stress;
-    const double scale = std::max(truth[i].stress.norm(), 1e-3 * largest);
-    if (scale > 0) worst = std::max(worst, (model - truth[i].stress).norm() / scale);
+    error2 += (model - truth[i].stress).squaredNorm();
+    norm2 += truth[i].stress.squaredNorm();
   }
   seconds += seconds_since(t0);
-  return worst;
+  return norm2 > 0 ? std::sqrt(error2 / norm2) : 0.0;
 }
 
 std::uint64_t FiniteStrainAssembly::frozen_pairs() const {

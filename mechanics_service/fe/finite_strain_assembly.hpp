@@ -60,9 +60,10 @@ class FiniteStrainAssembly {
   void unfreeze_active_stress() { frozen_ = false; }
   bool split_active_stress() const { return frozen_ && near_ != nullptr; }
   // How far the frozen expansion is from the true σ_A at the Gauss points of u: the full source
-  // is evaluated at `sample` of them (the ones farthest from the expansion point first, then an
-  // even spread) and the largest ‖σ_model − σ_A‖ / ‖σ_A‖ is returned (‖σ_A‖ floored at 1e-3 of
-  // the sample's largest). Adds the seconds spent to `seconds`.
+  // is evaluated at `sample` of them (half the ones farthest from their expansion point, half an
+  // even spread) and the relative Frobenius error over them, sqrt(Σ‖σ_model − σ_A‖² / Σ‖σ_A‖²),
+  // is returned: the measure of the far-field accuracy figures, biased towards the points that
+  // moved most, so it overestimates the error over all points. Adds the seconds to `seconds`.
   double linearisation_error(const std::vector<double>& u, std::size_t sample, double& seconds) const;
   std::uint64_t frozen_pairs() const;  // source × point pairs of the last freeze
   AssemblyEvaluation evaluate(const std::vector<double>& u, double load_factor, bool with_tangent);

@@ -134,6 +134,9 @@ TEST(MechanicsHandler, ConfigIsValidatedWithTheFieldName) {
   c = small_config();
   c.mutable_active_stress()->clear_ramp();
   expect_bad(c, "mechanics.active_stress.ramp");
+  c = small_config();
+  c.mutable_solver()->set_active_stress_tolerance(-1e-5);
+  expect_bad(c, "mechanics.solver.active_stress_tolerance");
   v1::Envelope e = init_envelope(small_config());
   e.mutable_init()->mutable_boundary(0)->set_face_set("nowhere");
   MechanicsHandler h(sprout_field_factory());

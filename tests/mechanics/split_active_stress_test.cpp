@@ -154,3 +154,18 @@ TEST(SplitActiveStress, ATightToleranceRefreshesUntilTheTrueField) {
   EXPECT_EQ(a.report.active_stress_linearisation_error, 0.0);
   EXPECT_LT(max_relative_difference(a.displacement, b.displacement), 1e-9);
 }
+
+TEST(SplitActiveStress, BadSettingsAreRejectedAtInitialise) {
+  const auto s = lac_setup({7, 2, 1});
+  auto bad = [&](auto change) {
+    auto p = split_parameters(1e-5);
+    change(p.solver);
+    auto b = make_backend("finite_strain", sprout_field_factory());
+    EXPECT_THROW(b->initialise(s, p), std::invalid_argument);
+  };
+  bad([](SolverParameters& sp) { sp.active_stress_tolerance = -1; });
+  bad([](SolverParameters& sp) { sp.active_stress_tolerance = std::nan(""); });
+  bad([](SolverParameters& sp) { sp.near_radius = -400; });
+  bad([](SolverParameters& sp) { sp.near_taper = 1; });
+  bad([](SolverParameters& sp) { sp.linearisation_check_points = 0; });
+}
