@@ -15,9 +15,14 @@ add_library(angio_protocol
   mesh_codec.cpp
   transport.cpp
   service_host.cpp
+  curve_authenticator.cpp
   service_client.cpp
   trace.cpp)
 target_include_directories(angio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::geometry cppzmq Threads::Threads PRIVATE CLI11::CLI11)
 target_compile_definitions(angio_protocol PRIVATE ANGIO_BUILD_ID="${ANGIO_BUILD_ID}")
 add_library(angio::protocol ALIAS angio_protocol)
+
+# angio-keygen: CurveZMQ key pairs for remote links (docs/protocol.md, "Security").
+add_executable(angio-keygen keygen_main.cpp)
+target_link_libraries(angio-keygen PRIVATE angio::protocol CLI11::CLI11)

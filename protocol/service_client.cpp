@@ -77,6 +77,7 @@ v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::
     (void)impl_->socket.recv(msg, zmq::recv_flags::none);
     const double received = unix_now();
     last_heard = Clock::now();
+    ever_answered_ = true;
     v1::Envelope reply;
     try {
       reply = parse_envelope(std::string_view(static_cast<const char*>(msg.data()), msg.size()));

@@ -75,6 +75,8 @@ class ServiceClient {
   // Seconds spent waiting for replies and in (de)serialisation in the last call.
   double last_wait_seconds() const { return last_wait_; }
   double last_remote_compute_seconds() const { return last_remote_compute_; }
+  // Whether any message (reply or heartbeat) has ever arrived on this link.
+  bool ever_answered() const { return ever_answered_; }
 
  private:
   struct Impl;
@@ -84,6 +86,7 @@ class ServiceClient {
   std::uint32_t last_step_ = 0;
   double last_wait_ = 0;
   double last_remote_compute_ = 0;
+  bool ever_answered_ = false;
 };
 
 }  // namespace angio::protocol

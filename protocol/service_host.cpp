@@ -6,10 +6,14 @@
 #include <fstream>
 #include <future>
 #include <iostream>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <optional>
 
 #include <CLI/CLI.hpp>
+
+#include "protocol/curve_authenticator.hpp"
 #include <zmq_addon.hpp>
 
 namespace angio::protocol {
@@ -54,6 +58,9 @@ class Host {
                                ": not a loopback address (pass --allow-remote to serve other hosts)");
     socket_.set(zmq::sockopt::linger, 0);
     if (!options_.curve.server_secret.empty()) {
+      if (!options_.authorized_clients.empty())
+        authenticator_ = std::make_unique<CurveAuthenticator>(
+            context_, std::set<std::string>(options_.authorized_clients.begin(), options_.authorized_clients.end()));
       socket_.set(zmq::sockopt::curve_server, 1);
       socket_.set(zmq::sockopt::curve_secretkey, options_.curve.server_secret);
     }
@@ -182,6 +189,7 @@ class Host {
   const RequestHandler& handler_;
   zmq::context_t context_;
   zmq::socket_t socket_;
+  std::unique_ptr<CurveAuthenticator> authenticator_;  // after the socket: it outlives the socket's sessions
   Session session_;
   Route route_;
   std::uint64_t sequence_ = 0;
@@ -204,22 +212,26 @@ ServiceOptions parse_service_command_line(int argc, char** argv, v1::Sender send
   app.add_option("--heartbeat", o.heartbeat_interval_seconds, "seconds between heartbeats during a request")
       ->check(CLI::PositiveNumber);
   app.add_flag("--allow-remote", o.allow_non_loopback, "allow binding a non-loopback address");
-  std::string secret_file;
-  app.add_option("--curve-secret-file", secret_file,
-                 "file holding this server's CURVE secret key (Z85): encrypt and authenticate the link")
-      ->check(CLI::ExistingFile);
+  std::string secret_file, authorized_file;
+  auto* secret = app.add_option("--curve-secret-file", secret_file,
+                                "file holding this server's CURVE secret key (Z85): encrypt the link and "
+                                "prove the server's identity")
+                     ->check(CLI::ExistingFile);
+  app.add_option("--curve-authorized-keys", authorized_file,
+                 "file listing the client public keys (Z85, one per line) to admit; others are refused")
+      ->check(CLI::ExistingFile)
+      ->needs(secret);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     std::exit(app.exit(e));
   }
-  if (!secret_file.empty()) {
-    std::ifstream in(secret_file);
-    in >> o.curve.server_secret;
-    if (o.curve.server_secret.size() != 40) {
-      std::cerr << program << ": " << secret_file << ": not a 40-character Z85 CURVE key\n";
-      std::exit(2);
-    }
+  try {
+    if (!secret_file.empty()) o.curve.server_secret = read_curve_key_file(secret_file);
+    if (!authorized_file.empty()) o.authorized_clients = read_curve_key_list(authorized_file);
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    std::exit(2);
   }
   return o;
 }

@@ -14,6 +14,7 @@
 // (to release resources), answered with ShutdownReply, and run_service returns.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "protocol/envelope.hpp"
 #include "protocol/transport.hpp"
@@ -25,6 +26,9 @@ struct ServiceOptions {
   v1::Sender sender = v1::SENDER_UNSPECIFIED;      // who this service is
   double heartbeat_interval_seconds = 0.5;
   CurveKeys curve;                                 // server_secret set = CURVE server
+  // With CURVE: the public keys of the clients admitted (a ZAP allow-list); empty = any client
+  // that knows the server's public key (encrypted, the server authenticated, the client not).
+  std::vector<std::string> authorized_clients;
   bool allow_non_loopback = false;                 // refuse 0.0.0.0 etc. unless asked for
   // Write the actually bound endpoint (useful with tcp://127.0.0.1:* ) to this file, if set.
   std::string endpoint_file;
@@ -40,7 +44,8 @@ using RequestHandler =
 int run_service(const ServiceOptions& options, const RequestHandler& handler);
 
 // Parses the command-line of a service executable: --bind ENDPOINT [--endpoint-file F]
-// [--heartbeat SECONDS] [--allow-remote] [--curve-secret-file F]. Shared so that every service
+// [--heartbeat SECONDS] [--allow-remote] [--curve-secret-file F [--curve-authorized-keys F]].
+// Shared so that every service
 // (and every third-party backend built on this library) takes the same flags.
 ServiceOptions parse_service_command_line(int argc, char** argv, v1::Sender sender,
                                           const std::string& program);

@@ -1,6 +1,9 @@
 #include "protocol/transport.hpp"
 
 #include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <zmq.h>
@@ -14,6 +17,47 @@ CurveKeyPair generate_curve_key_pair() {
   char pub[41] = {}, sec[41] = {};
   if (zmq_curve_keypair(pub, sec) != 0) throw std::runtime_error("zmq_curve_keypair failed");
   return {pub, sec};
+}
+
+namespace {
+bool is_z85_key(const std::string& k) {
+  if (k.size() != 40) return false;
+  std::uint8_t bytes[32];
+  return zmq_z85_decode(bytes, k.c_str()) != nullptr;
+}
+}  // namespace
+
+std::string curve_public_key(const std::string& secret_key) {
+  if (!is_z85_key(secret_key)) throw std::invalid_argument("not a 40-character Z85 CURVE key");
+  char pub[41] = {};
+  if (zmq_curve_public(pub, secret_key.c_str()) != 0) throw std::invalid_argument("zmq_curve_public failed");
+  return pub;
+}
+
+std::string read_curve_key_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the key file");
+  std::string key;
+  in >> key;
+  if (!is_z85_key(key)) throw std::runtime_error(path + ": not a 40-character Z85 CURVE key");
+  return key;
+}
+
+std::vector<std::string> read_curve_key_list(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the key list");
+  std::vector<std::string> keys;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key) || key[0] == '#') continue;
+    if (!is_z85_key(key))
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": not a 40-character Z85 public key");
+    keys.push_back(key);
+  }
+  if (keys.empty()) throw std::runtime_error(path + ": no keys (an empty list would admit no client)");
+  return keys;
 }
 
 void check_endpoint(const std::string& endpoint) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <zmq.hpp>
 
@@ -25,6 +26,14 @@ struct CurveKeyPair {
 };
 CurveKeyPair generate_curve_key_pair();  // throws when libzmq was built without CURVE
 bool curve_available();
+// The public key of a Z85 secret key; throws std::invalid_argument for a malformed key.
+std::string curve_public_key(const std::string& secret_key);
+// The first whitespace-separated word of a key file, checked to be a 40-character Z85 key;
+// throws std::runtime_error naming the file otherwise.
+std::string read_curve_key_file(const std::string& path);
+// One Z85 public key per line (blank lines and lines starting with '#' ignored); throws
+// std::runtime_error naming the file and line of a malformed key, or for an empty list.
+std::vector<std::string> read_curve_key_list(const std::string& path);
 
 // Accepts "ipc://PATH", "tcp://HOST:PORT" and "inproc://NAME"; throws std::invalid_argument with
 // the reason otherwise.

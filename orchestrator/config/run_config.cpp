@@ -520,6 +520,42 @@ std::optional<std::string> resolve_program(const std::string& name, const std::s
   return std::nullopt;
 }
 
+// launch.curve: {server_public_key: FILE, client_secret_key: FILE}, files relative to the config.
+// Only for connect mode: spawned services are local (ipc or loopback tcp) and need no keys.
+void read_curve(Reader& in, const YAML::Node& node, const std::string& path, LaunchConfig& launch,
+                const std::string& config_path) {
+  if (!in.check_keys(node, path, {"server_public_key", "client_secret_key"})) return;
+  if (!launch.connect()) {
+    in.fail(path, node, "CurveZMQ secures a connection to a remote service (launch.endpoint); "
+                        "spawned services are local and need no keys");
+    return;
+  }
+  auto key_file = [&](const char* key, std::string& file, auto&& use) {
+    const YAML::Node n = node[key];
+    if (!present(n)) return;
+    const auto v = in.text(n, path + "." + key);
+    if (!v) return;
+    fs::path p(*v);
+    if (p.is_relative()) p = fs::absolute(fs::path(config_path).parent_path()) / p;
+    file = p.lexically_normal().string();
+    try {
+      use(protocol::read_curve_key_file(file));
+    } catch (const std::exception& e) {
+      in.fail(path + "." + key, n, e.what());
+    }
+  };
+  if (!present(node["server_public_key"])) {
+    in.fail(path + ".server_public_key", node, "required: the file with the service's public key");
+    return;
+  }
+  key_file("server_public_key", launch.curve_server_public_key_file,
+           [&](const std::string& k) { launch.curve.server_public = k; });
+  key_file("client_secret_key", launch.curve_client_secret_key_file, [&](const std::string& k) {
+    launch.curve.client_secret = k;
+    launch.curve.client_public = protocol::curve_public_key(k);
+  });
+}
+
 void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
                  const std::string& default_program, LaunchConfig& launch,
                  const LoadOptions& options, const std::string& config_path) {
@@ -528,7 +564,7 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
   if (present(node) &&
       in.check_keys(node, path,
                     {"command", "endpoint", "bind", "silence_timeout", "call_timeout",
-                     "start_timeout", "heartbeat_interval"})) {
+                     "start_timeout", "heartbeat_interval", "curve"})) {
     if (auto n = node["endpoint"]) {
       if (auto v = in.text(n, path + ".endpoint")) {
         try {
@@ -580,6 +616,7 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
               "connect to an endpoint or spawn a command (with bind), not both");
       return;
     }
+    if (present(node["curve"])) read_curve(in, node["curve"], path + ".curve", launch, config_path);
   }
   if (launch.connect()) {
     launch.command.clear();
@@ -666,6 +703,13 @@ void emit_launch(YAML::Emitter& out, const LaunchConfig& l) {
   out << YAML::Key << "launch" << YAML::Value << YAML::BeginMap;
   if (l.connect()) {
     out << YAML::Key << "endpoint" << YAML::Value << YAML::DoubleQuoted << l.endpoint;
+    if (!l.curve_server_public_key_file.empty()) {  // the files, never the keys
+      out << YAML::Key << "curve" << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "server_public_key" << YAML::Value << YAML::DoubleQuoted << l.curve_server_public_key_file;
+      if (!l.curve_client_secret_key_file.empty())
+        out << YAML::Key << "client_secret_key" << YAML::Value << YAML::DoubleQuoted << l.curve_client_secret_key_file;
+      out << YAML::EndMap;
+    }
   } else {
     out << YAML::Key << "command" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (const auto& a : l.command) out << YAML::DoubleQuoted << a;

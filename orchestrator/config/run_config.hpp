@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "protocol/envelope.hpp"
+#include "protocol/transport.hpp"
 
 namespace angio::orchestrator {
 
@@ -39,6 +40,11 @@ struct LaunchConfig {
   double call_timeout = 3600.0;      // s, hard bound on one request
   double start_timeout = 20.0;       // s for a spawned service to publish its endpoint
   double heartbeat_interval = 0.5;   // s, passed to spawned services
+  // Connect mode only: CurveZMQ for the link (docs/orchestrator.md, "Remote services"). The key
+  // files as resolved (absolute) and the keys read from them at load time. No client key file =
+  // a fresh client key pair per run (for servers that admit any client holding their key).
+  std::string curve_server_public_key_file, curve_client_secret_key_file;
+  protocol::CurveKeys curve;
   bool connect() const { return !endpoint.empty(); }
 };
 

@@ -160,6 +160,11 @@ v1::Envelope Session::call(ServiceLink& link, v1::Envelope request, std::uint32_
     std::string cause = e.what();
     const std::string prefix = link.name() + " service ";
     if (cause.rfind(prefix, 0) == 0) cause = cause.substr(prefix.size());
+    // A CURVE server drops a client it refuses without a word: say so where it is likely.
+    if (link.curve() && !link.client().ever_answered())
+      cause += " (the link uses CurveZMQ and the service never answered: check launch.curve."
+               "server_public_key, and that the service lists this client's key in its "
+               "--curve-authorized-keys)";
     throw RunFailure(link.describe() + " " + cause);
   } catch (const protocol::RemoteError& e) {
     std::string reason = link.describe() + " reported an error" + where + ": " + e.what();

@@ -91,6 +91,12 @@ void ServiceLink::connect(zmq::context_t& context, const std::string& run_id) {
   options.channel = name_;
   options.silence_timeout_seconds = launch_.silence_timeout;
   options.call_timeout_seconds = launch_.call_timeout;
+  options.curve = launch_.curve;
+  if (options.curve.enabled() && options.curve.client_secret.empty()) {
+    const auto own = protocol::generate_curve_key_pair();  // a fresh client identity for this run
+    options.curve.client_public = own.public_key;
+    options.curve.client_secret = own.secret_key;
+  }
   client_ = std::make_unique<protocol::ServiceClient>(context, options, run_id);
 }
 

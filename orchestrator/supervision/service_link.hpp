@@ -41,6 +41,7 @@ class ServiceLink {
   std::string describe() const;
   ChildProcess* child() { return child_.get(); }
   const std::string& endpoint() const { return endpoint_; }
+  bool curve() const { return launch_.curve.enabled(); }
 
   void spawn();  // starts the child; returns at once (connect() waits for its endpoint)
   void connect(zmq::context_t& context, const std::string& run_id);

@@ -13,14 +13,15 @@ add_executable(angio_fake_service fake_service.cpp)
 target_link_libraries(angio_fake_service PRIVATE angio::protocol)
 
 angio_add_test(orchestrator_e2e_tests
-  SOURCES run_e2e_test.cpp netns_e2e_test.cpp replay_e2e_test.cpp e2e_support.cpp
+  SOURCES run_e2e_test.cpp netns_e2e_test.cpp replay_e2e_test.cpp curve_e2e_test.cpp e2e_support.cpp
   LIBS angio::orchestrator
   LABEL e2e TIMEOUT 120)
-add_dependencies(orchestrator_e2e_tests angio-run angio-trace angio_fake_service)
+add_dependencies(orchestrator_e2e_tests angio-run angio-trace angio-keygen angio_fake_service)
 set(_e2e_defs
   ANGIO_RUN_EXE="$<TARGET_FILE:angio-run>"
   ANGIO_TRACE_EXE="$<TARGET_FILE:angio-trace>"
   ANGIO_FAKE_SERVICE="$<TARGET_FILE:angio_fake_service>"
+  ANGIO_KEYGEN_EXE="$<TARGET_FILE:angio-keygen>"
   ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   ANGIO_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
   ANGIO_CHECK_VTK="${CMAKE_CURRENT_SOURCE_DIR}/check_vtk.py")

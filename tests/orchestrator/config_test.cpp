@@ -8,6 +8,7 @@
 
 #include "orchestrator/config/run_config.hpp"
 #include "protocol/defaults.hpp"
+#include "protocol/transport.hpp"
 
 namespace fs = std::filesystem;
 using namespace angio::orchestrator;
@@ -164,6 +165,46 @@ TEST_F(ConfigTest, ConnectAndSpawnAreExclusive) {
   const auto q = problems("growth:\n  launch: {endpoint: 'http://x'}\n");
   ASSERT_EQ(q.size(), 1u);
   EXPECT_NE(q[0].find("growth.launch.endpoint"), std::string::npos);
+}
+
+TEST_F(ConfigTest, CurveKeysAreReadRelativeToTheConfigAndPrintedAsFiles) {
+  const auto server = angio::protocol::generate_curve_key_pair();
+  const auto client = angio::protocol::generate_curve_key_pair();
+  fs::create_directories(dir_ / "keys");
+  std::ofstream(dir_ / "keys/mechanics.pub") << server.public_key << "\n";
+  std::ofstream(dir_ / "keys/me.key") << client.secret_key << "\n";
+  const RunConfig c = load(
+      "mechanics:\n  launch:\n    endpoint: 'tcp://10.0.0.2:5602'\n"
+      "    curve: {server_public_key: keys/mechanics.pub, client_secret_key: keys/me.key}\n");
+  const auto& l = c.mechanics_launch;
+  EXPECT_EQ(l.curve.server_public, server.public_key);
+  EXPECT_EQ(l.curve.client_secret, client.secret_key);
+  EXPECT_EQ(l.curve.client_public, client.public_key);  // derived from the secret
+  EXPECT_EQ(l.curve_server_public_key_file, (dir_ / "keys/mechanics.pub").string());
+  // The resolved config names the files, never a key, and loads back to the same keys.
+  const std::string yaml = resolved_yaml(c);
+  EXPECT_EQ(yaml.find(client.secret_key), std::string::npos);
+  EXPECT_NE(yaml.find((dir_ / "keys/me.key").string()), std::string::npos);
+  const RunConfig again = load(yaml);
+  EXPECT_EQ(again.mechanics_launch.curve.client_secret, client.secret_key);
+  EXPECT_FALSE(c.growth_launch.curve.enabled());
+}
+
+TEST_F(ConfigTest, CurveMistakesAreNamed) {
+  std::ofstream(dir_ / "bad.pub") << "short\n";
+  auto p = problems("mechanics:\n  launch: {curve: {server_public_key: bad.pub}}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("mechanics.launch.curve: CurveZMQ secures a connection"), std::string::npos) << p[0];
+  p = problems("mechanics:\n  launch:\n    endpoint: 'tcp://10.0.0.2:1'\n    curve: {server_public_key: bad.pub}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].rfind(path() + ":4:", 0), 0u) << p[0];
+  EXPECT_NE(p[0].find("mechanics.launch.curve.server_public_key: " + (dir_ / "bad.pub").string() +
+                      ": not a 40-character Z85 CURVE key"),
+            std::string::npos)
+      << p[0];
+  p = problems("growth:\n  launch:\n    endpoint: 'tcp://10.0.0.2:1'\n    curve: {client_secret_key: x.key}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("growth.launch.curve.server_public_key: required"), std::string::npos) << p[0];
 }
 
 TEST_F(ConfigTest, PresetsAndExplicitBoundaries) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <fstream>
 #include <thread>
+#include <filesystem>
 
 #include "protocol/service_client.hpp"
 #include "protocol/service_host.hpp"
@@ -305,4 +306,59 @@ TEST(Transport, CurveEncryptedLinkAuthenticates) {
   EXPECT_TRUE(secure.call(init_request(), 0, 0).has_init_reply());
   EXPECT_TRUE(secure.shutdown("done"));
   t.join();
+}
+
+TEST(Transport, CurveAuthorizedKeysAdmitOnlyTheListedClients) {
+  if (!curve_available()) GTEST_SKIP() << "libzmq built without CURVE";
+  const auto server = generate_curve_key_pair();
+  const auto admitted = generate_curve_key_pair(), stranger = generate_curve_key_pair();
+  ServiceOptions o;
+  o.endpoint = private_ipc_endpoint("curve-zap");
+  o.sender = v1::MECHANICS;
+  o.curve.server_secret = server.secret_key;
+  o.authorized_clients = {admitted.public_key};
+  std::thread t([&] {
+    run_service(o, [](const v1::Envelope& r, const std::function<void(std::string)>&) { return angio::protocol::testing::echo_reply(r); });
+  });
+  zmq::context_t ctx;
+  auto client_options = [&](const CurveKeyPair& own, double silence) {
+    ClientOptions co = options(o.endpoint, silence);
+    co.curve.server_public = server.public_key;
+    co.curve.client_public = own.public_key;
+    co.curve.client_secret = own.secret_key;
+    return co;
+  };
+  {  // the right server key but a key the server does not list: refused, never served
+    ServiceClient refused(ctx, client_options(stranger, 0.5), "run-z");
+    EXPECT_THROW(refused.call(init_request(), 0, 0), TimeoutError);
+  }
+  ServiceClient secure(ctx, client_options(admitted, 5.0), "run-z");
+  EXPECT_TRUE(secure.call(init_request(), 0, 0).has_init_reply());
+  EXPECT_TRUE(secure.shutdown("done"));
+  t.join();
+}
+
+TEST(Transport, CurveKeyFilesAreCheckedWithTheirNames) {
+  const std::string dir = private_ipc_endpoint("keys").substr(6) + ".d";
+  std::filesystem::create_directories(dir);
+  const auto pair = generate_curve_key_pair();
+  std::ofstream(dir + "/good.key") << pair.secret_key << "\n";
+  std::ofstream(dir + "/bad.key") << "tooshort\n";
+  std::ofstream(dir + "/list") << "# admitted clients\n\n" << pair.public_key << "\nnot-a-key\n";
+  std::ofstream(dir + "/empty") << "# nobody\n";
+  EXPECT_EQ(read_curve_key_file(dir + "/good.key"), pair.secret_key);
+  EXPECT_EQ(curve_public_key(pair.secret_key), pair.public_key);
+  auto message = [](auto f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([&] { read_curve_key_file(dir + "/bad.key"); }).find("bad.key: not a 40-character"), std::string::npos);
+  EXPECT_NE(message([&] { read_curve_key_list(dir + "/list"); }).find("list:4: not a 40-character"), std::string::npos);
+  EXPECT_NE(message([&] { read_curve_key_list(dir + "/empty"); }).find("no keys"), std::string::npos);
+  EXPECT_NE(message([&] { read_curve_key_file(dir + "/missing"); }).find("missing: cannot read"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
