@@ -7,6 +7,8 @@
 #include <cmath>
 #include <random>
 
+#include <omp.h>
+
 #include "fe_helpers.hpp"
 #include "mechanics_service/fe/sprout_field_source.hpp"
 
@@ -168,4 +170,33 @@ TEST(SplitActiveStress, BadSettingsAreRejectedAtInitialise) {
   bad([](SolverParameters& sp) { sp.near_radius = -400; });
   bad([](SolverParameters& sp) { sp.near_taper = 1; });
   bad([](SolverParameters& sp) { sp.linearisation_check_points = 0; });
+}
+
+TEST(SplitActiveStress, ResultsDoNotDependOnTheThreadCount) {
+  // The near part, the check's sample and the field are evaluated in parallel; each point's sum
+  // runs in a fixed order, so one thread and two must give the same bits.
+  const auto s = lac_setup({14, 4, 2});
+  MechanicsLoads l;
+  l.time_days = 3;
+  l.sprouts = random_sprouts(2000, kGelLo, kGelHi, 9);
+  std::vector<std::vector<double>> answers;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    auto p = split_parameters(SolverParameters{}.active_stress_tolerance);
+    p.solver.threads = threads;
+    auto b = make_backend("finite_strain", sprout_field_factory());
+    b->initialise(s, p);
+    std::vector<double> all;
+    for (int i = 0; i < 2; ++i, l.time_days += kPublishedDt / 86400) {
+      const auto r = b->solve(l, kPublishedDt);
+      ASSERT_TRUE(r.report.converged);
+      all.insert(all.end(), r.displacement.begin(), r.displacement.end());
+      all.push_back(r.report.active_stress_linearisation_error);
+    }
+    answers.push_back(all);
+    l.time_days = 3;
+  }
+  omp_set_num_threads(2);
+  ASSERT_EQ(answers[0].size(), answers[1].size());
+  for (std::size_t i = 0; i < answers[0].size(); ++i) ASSERT_EQ(answers[0][i], answers[1][i]) << "entry " << i;
 }
