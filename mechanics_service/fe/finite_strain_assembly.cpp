@@ -14,6 +14,27 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// The Gauss points the linearisation check evaluates: the expansion's error grows with the
+// distance from its point, so half the sample is the points that moved farthest, the other half
+// an even spread over the rest. A total order (distance, then index): the sample is deterministic.
+std::vector<std::size_t> check_sample(const std::vector<Eigen::Vector3d>& x,
+                                      const std::vector<Eigen::Vector3d>& anchors, std::size_t sample) {
+  std::vector<std::size_t> order(x.size());
+  for (std::size_t g = 0; g < x.size(); ++g) order[g] = g;
+  const std::size_t far = std::min(x.size(), sample / 2);
+  std::partial_sort(order.begin(), order.begin() + far, order.end(), [&](std::size_t a, std::size_t b) {
+    const double da = (x[a] - anchors[a]).squaredNorm(), db = (x[b] - anchors[b]).squaredNorm();
+    return da != db ? da > db : a < b;
+  });
+  std::vector<std::size_t> chosen(order.begin(), order.begin() + far);
+  if (sample > far && x.size() > far) {
+    std::sort(order.begin() + far, order.end());
+    const std::size_t rest = x.size() - far, step = std::max<std::size_t>(1, rest / (sample - far));
+    for (std::size_t i = 0; i < rest && chosen.size() < sample; i += step) chosen.push_back(order[far + i]);
+  }
+  return chosen;
+}
 }  // namespace
 
 FiniteStrainAssembly::FiniteStrainAssembly(const geometry::HexMesh& mesh,
@@ -119,22 +140,7 @@ double FiniteStrainAssembly::linearisation_error(const std::vector<double>& u, s
   if (!frozen_ || !source_) return 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   const auto x = gauss_point_positions(u);
-  // The error grows with the distance from the expansion point: check the farthest points, then
-  // an even spread (the order is a total one, so the sample is deterministic).
-  std::vector<std::size_t> order(x.size());
-  for (std::size_t g = 0; g < x.size(); ++g) order[g] = g;
-  const std::size_t far = std::min(x.size(), sample / 2);
-  std::partial_sort(order.begin(), order.begin() + far, order.end(), [&](std::size_t a, std::size_t b) {
-    const double da = (x[a] - frozen_at_[a]).squaredNorm(), db = (x[b] - frozen_at_[b]).squaredNorm();
-    return da != db ? da > db : a < b;
-  });
-  std::vector<std::size_t> chosen(order.begin(), order.begin() + far);
-  const std::size_t spread = sample - far;
-  if (spread > 0 && x.size() > far) {
-    std::sort(order.begin() + far, order.end());
-    const std::size_t rest = x.size() - far, step = std::max<std::size_t>(1, rest / spread);
-    for (std::size_t i = 0; i < rest && chosen.size() < sample; i += step) chosen.push_back(order[far + i]);
-  }
+  const std::vector<std::size_t> chosen = check_sample(x, frozen_at_, sample);
   std::vector<Vec3> points;
   for (std::size_t g : chosen) points.push_back(x[g]);
   std::vector<StressSample> truth, near;

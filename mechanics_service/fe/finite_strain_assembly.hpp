@@ -58,7 +58,6 @@ class FiniteStrainAssembly {
   // unfreeze_active_stress() goes back to evaluating the source on every residual.
   double freeze_active_stress(const std::vector<double>& u, bool with_gradient = true);
   void unfreeze_active_stress() { frozen_ = false; }
-  bool split_active_stress() const { return frozen_ && near_ != nullptr; }
   // How far the frozen expansion is from the true σ_A at the Gauss points of u: the full source
   // is evaluated at `sample` of them (half the ones farthest from their expansion point, half an
   // even spread) and the relative Frobenius error over them, sqrt(Σ‖σ_model − σ_A‖² / Σ‖σ_A‖²),
