@@ -228,11 +228,14 @@ def aggregate(study, rows):
 
 
 def fmt(v):
+    """Four significant digits; thousands as plain integers (10,204 rather than 1.02e+04)."""
     if v is None:
         return "—"
-    if isinstance(v, float) and (abs(v) >= 1e4 or (abs(v) < 1e-3 and v != 0)):
-        return f"{v:.4g}"
-    return f"{v:.4g}" if isinstance(v, float) else str(v)
+    if isinstance(v, int) or abs(v) >= 1000:
+        return f"{v:,.0f}"
+    if v != 0 and abs(v) < 1e-3:
+        return f"{v:.3e}"
+    return f"{v:.4g}"
 
 
 def write_outputs(study, out, rows, cases):
