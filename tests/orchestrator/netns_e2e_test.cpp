@@ -29,6 +29,11 @@ class NetnsTest : public ::testing::Test {
   void SetUp() override {
     if (::geteuid() != 0) GTEST_SKIP() << "needs root to create network namespaces (ip netns add)";
     if (sh("command -v ip") != 0) GTEST_SKIP() << "the ip tool (iproute2) is not installed";
+#ifdef ANGIO_GROWTH_EXE
+    // The services get an empty private /tmp: a build under /tmp would vanish from their view.
+    if (std::string(ANGIO_GROWTH_EXE).rfind("/tmp/", 0) == 0)
+      GTEST_SKIP() << "the build is under /tmp, which the services' private /tmp hides";
+#endif
     const std::string id = std::to_string(::getpid() % 100000);
     svc_ = "angio-svc-" + id;
     orch_ = "angio-orch-" + id;
