@@ -53,7 +53,18 @@ v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::
   request.mutable_timing()->set_wall_clock_unix(unix_now());
   const std::string bytes = request.SerializeAsString();
   const auto started = Clock::now();
-  impl_->socket.send(zmq::buffer(bytes), zmq::send_flags::none);
+  // A DEALER with no live connection (the service is gone, or a CURVE server refused us) blocks
+  // in a plain send; never wait for it longer than the silence timeout.
+  while (!impl_->socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait)) {
+    zmq::pollitem_t item{static_cast<void*>(impl_->socket), 0, ZMQ_POLLOUT, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(50));
+    if (item.revents & ZMQ_POLLOUT) continue;
+    if (impl_->wait_hook) impl_->wait_hook();
+    const double waited = seconds_since(started);
+    if (waited > options_.silence_timeout_seconds)
+      throw TimeoutError(where + " is not reachable: " + kind + " of step " + std::to_string(step) +
+                         " could not be sent for " + std::to_string(waited).substr(0, 4) + " s");
+  }
   if (impl_->observer) impl_->observer({options_.channel, v1::REQUEST, &request, bytes.size(), request.timing().wall_clock_unix(), 0});
 
   const double limit = call_timeout_seconds > 0 ? call_timeout_seconds : options_.call_timeout_seconds;

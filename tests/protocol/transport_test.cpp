@@ -328,9 +328,15 @@ TEST(Transport, CurveAuthorizedKeysAdmitOnlyTheListedClients) {
     co.curve.client_secret = own.secret_key;
     return co;
   };
-  {  // the right server key but a key the server does not list: refused, never served
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    // The right server key but a key the server does not list: refused, never served. Once the
+    // refusal has torn the connection down a DEALER send would block for good; the client must
+    // still give up within its silence timeout (the Shutdown after a failed call is that case).
     ServiceClient refused(ctx, client_options(stranger, 0.5), "run-z");
     EXPECT_THROW(refused.call(init_request(), 0, 0), TimeoutError);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(refused.shutdown("refused", 0.5));
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   }
   ServiceClient secure(ctx, client_options(admitted, 5.0), "run-z");
   EXPECT_TRUE(secure.call(init_request(), 0, 0).has_init_reply());
