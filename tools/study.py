@@ -7,7 +7,8 @@ angio-run per (case, seed), then a table of chosen summary.json metrics with mea
 Why a driver: a mesh-convergence or sensitivity statement needs several seeds per case (the growth
 model is chaotic: docs/validation.md), the same overrides applied the same way, and a record of
 which runs a table came from. Runs go to OUT/CASE/seedN (angio-run's own run directories); a
-completed one is reused, so an interrupted study resumes where it stopped. A run that failed is
+completed one is reused, so an interrupted study resumes where it stopped. Every case's config is
+checked with angio-run --dry-run before the first run starts. A run that failed is
 reported and the study exits with status 1: its summary says INCOMPLETE and which runs are
 missing rather than averaging what happens to be there.
 
@@ -154,6 +155,18 @@ def metric(summary, dotted):
             return None
         value = value[part]
     return value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+def check_cases(study, angio_run):
+    """angio-run --dry-run of every case first: a bad override fails the study before any run,
+    with angio-run's own --set:key: reason message."""
+    for case in study["cases"]:
+        command = [angio_run, study["base"], "--dry-run", "--set", f"run.seed={study['seeds'][0]}"]
+        for key, value in case["set"].items():
+            command += ["--set", set_argument(key, value)]
+        result = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if result.returncode != 0:
+            raise StudyError(f"case {case['name']}: angio-run rejects its config:\n{result.stderr.strip()}")
 
 
 def run_all(study, out, angio_run, dry_run):
@@ -321,6 +334,7 @@ def main():
         if not args.dry_run and not os.access(args.angio_run, os.X_OK):
             raise StudyError(f"{args.angio_run}: not an executable (build first: tools/setup.sh)")
         if not args.dry_run:
+            check_cases(study, os.path.abspath(args.angio_run))
             os.makedirs(out, exist_ok=True)
         rows = run_all(study, out, os.path.abspath(args.angio_run), args.dry_run)
         if args.dry_run:

@@ -109,6 +109,14 @@ cases:
         r = study(path, "--dry-run")
         self.assertIn(f"{path}:9:", r.stderr)
         self.assertIn("unknown key 'sett'", r.stderr)
+        # An override angio-run rejects stops the study before any run, with angio-run's reason.
+        path = self.write_study("  - {name: full}\n  - {name: bad, set: {growth.branch_rate: -1}}\n", name="u")
+        out = os.path.join(self.dir, "out-u")
+        r = study(path, "--out", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("case bad: angio-run rejects its config", r.stderr)
+        self.assertIn("growth.branch_rate", r.stderr)
+        self.assertFalse(os.path.exists(out))
 
 
 if __name__ == "__main__":
