@@ -2,11 +2,15 @@
 // gel, for uniformly random sprouts with their 7 images, against the cutoff radius and the far
 // field, with the error against the exact no-cutoff sum. Prints markdown tables.
 //
-//   active_stress_bench [--sprouts 5000,20000] [--sweep] [--taylor]   (OMP_NUM_THREADS: threads)
+//   active_stress_bench [--sprouts 5000,20000] [--sweep] [--taylor] [--split]   (OMP_NUM_THREADS: threads)
 //
 // --sweep adds a cell size × opening table for the far field at the largest sprout count;
 // --taylor only prints the accuracy of σ_A(x0 + Δ) ≈ σ_A(x0) + ∇σ_A(x0)·Δ for a uniform
-// contraction towards the gel centre (what a once-per-solve evaluation would cost).
+// contraction towards the gel centre (what a once-per-solve evaluation would cost);
+// --split only prints the near part of the split active stress (docs/mechanics.md, "Split active
+// stress": sources within 1.6/b, taper over the outer half, 0.8/b cells): its build and evaluation
+// times, and the error of σ_near(x) + σ_rest(x0) + ∇σ_rest(x0)·d against the field at points moved
+// by d in random directions, with its ratio to the bound ½(b d)².
 #include <omp.h>
 
 #include <chrono>
@@ -103,14 +107,74 @@ SproutStressParameters gel_parameters() {  // exact sum; callers switch the far 
   return p;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The near part as the mechanics backend builds it (SproutFieldSource::near_part).
+SproutStressParameters near_part_parameters(SproutStressParameters p) {
+  const double radius = 1.6 / p.decay;
+  p.far_field = false;
+  p.cutoff_radius = radius;
+  p.cutoff_taper = 0.5;
+  p.cell_size = radius / 2;
+  return p;
+}
+
+void print_split_table(const std::vector<std::size_t>& counts, const std::vector<Vec3>& x0) {
+  std::printf("| sprouts | build full s | build near s | near stress wall s | near +grad wall s | near pairs/point |"
+              " d µm | split error (max) | split error / ½(bd)² | whole-field expansion error (max) |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t n : counts) {
+    const auto sprouts = random_sprouts(n, 42);
+    SproutStressParameters p = gel_parameters();
+    p.far_field = true;
+    auto t0 = std::chrono::steady_clock::now();
+    const SproutStressField full(sprouts, p);
+    const double build_full = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    const SproutStressField near(sprouts, near_part_parameters(p));
+    const double build_near = seconds_since(t0);
+    std::vector<StressSample> f0, n0, f1, n1;
+    const Timing ts = time_batch(near, x0, false, n0);
+    const Timing tg = time_batch(near, x0, true, n0);
+    full.evaluate(x0, true, f0);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> g;
+    for (double d : {1.0, 3.0, 10.0}) {
+      std::vector<Vec3> x1 = x0;
+      for (auto& x : x1) x += d * Vec3(g(rng), g(rng), g(rng)).normalized();
+      full.evaluate(x1, false, f1);
+      near.evaluate(x1, false, n1);
+      double split_error = 0, whole_error = 0;
+      for (std::size_t i = 0; i < x0.size(); ++i) {
+        const Vec3 dx = x1[i] - x0[i];
+        Mat3 whole = f0[i].stress, rest = f0[i].stress - n0[i].stress;
+        for (int k = 0; k < 3; ++k) {
+          whole += dx[k] * f0[i].gradient[k];
+          rest += dx[k] * (f0[i].gradient[k] - n0[i].gradient[k]);
+        }
+        const double scale = f1[i].stress.norm();
+        split_error = std::max(split_error, (rest + n1[i].stress - f1[i].stress).norm() / scale);
+        whole_error = std::max(whole_error, (whole - f1[i].stress).norm() / scale);
+      }
+      const double bound = 0.5 * p.decay * p.decay * d * d;
+      std::printf("| %zu | %.3f | %.3f | %.4f | %.4f | %.0f | %.0f | %.2e | %.2f | %.2e |\n", n, build_full, build_near,
+                  ts.seconds, tg.seconds, double(tg.pairs) / x0.size(), d, split_error, split_error / bound, whole_error);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::size_t> counts{5000, 20000};
-  bool sweep = false, taylor = false;
+  bool sweep = false, taylor = false, split = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--taylor")) {
       taylor = true;
+    } else if (!std::strcmp(argv[i], "--split")) {
+      split = true;
     } else if (!std::strcmp(argv[i], "--sweep")) {
       sweep = true;
     } else if (!std::strcmp(argv[i], "--sprouts") && i + 1 < argc) {
@@ -122,7 +186,7 @@ int main(int argc, char** argv) {
         at = comma == std::string::npos ? list.size() : comma + 1;
       }
     } else {
-      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--sweep]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--sweep] [--taylor] [--split]\n", argv[0]);
       return 2;
     }
   }
@@ -159,6 +223,10 @@ int main(int argc, char** argv) {
                     std::sqrt(num_f / den), std::sqrt(num_t / den));
       }
     }
+    return 0;
+  }
+  if (split) {
+    print_split_table(counts, points);
     return 0;
   }
   std::printf("wall = best batch wall time; cpu = CPU seconds of that batch over all threads\n\n");

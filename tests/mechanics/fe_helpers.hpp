@@ -1,5 +1,7 @@
 #pragma once
 // Shared set-ups for the FE tests: parameter sets, boxes with named faces, sprout clouds.
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "mechanics_service/backend/finite_strain_backend.hpp"
@@ -61,6 +63,16 @@ inline std::vector<Sprout> random_sprouts(std::size_t n, const Vec3& lo, const V
     sp.direction = Vec3(g(rng), g(rng), g(rng)).normalized();
   }
   return s;
+}
+
+// max |a − b| over max |b|: how far two displacement fields are apart, relative to the reference b.
+inline double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double worst = 0, scale = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    worst = std::max(worst, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  return worst / scale;
 }
 
 }  // namespace angio::mechanics::testing

@@ -68,11 +68,7 @@ TEST(LacGel, ProductionFieldAgreesWithTheDirectSumAtSolveLevel) {
   d->initialise(s, p);
   const auto ra = a->solve(l, kPublishedDt), rd = d->solve(l, kPublishedDt);
   ASSERT_TRUE(ra.report.converged && rd.report.converged);
-  double worst = 0, scale = 0;
-  for (std::size_t i = 0; i < ra.displacement.size(); ++i) {
-    worst = std::max(worst, std::abs(ra.displacement[i] - rd.displacement[i]));
-    scale = std::max(scale, std::abs(rd.displacement[i]));
-  }
-  std::printf("SproutStressField vs direct sum: max |Δu| / max |u| = %.3e\n", worst / scale);
-  EXPECT_LT(worst / scale, 1e-7);
+  const double relative = max_relative_difference(ra.displacement, rd.displacement);
+  std::printf("SproutStressField vs direct sum: max |Δu| / max |u| = %.3e\n", relative);
+  EXPECT_LT(relative, 1e-7);
 }

@@ -67,14 +67,6 @@ MechanicsParameters split_parameters(double tolerance) {
   return p;
 }
 
-double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  double worst = 0, scale = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    worst = std::max(worst, std::abs(a[i] - b[i]));
-    scale = std::max(scale, std::abs(b[i]));
-  }
-  return worst / scale;
-}
 }  // namespace
 
 TEST(SplitActiveStress, RemainderIsLinearisedToSecondOrderInTheDecayLength) {
