@@ -20,7 +20,6 @@ constexpr int kMaxBoundaryDepth = 3;  // face, edge, corner
 GrowthModel::GrowthModel(geometry::HexMesh mesh, const std::map<std::string, BoundaryKind>& boundary,
                          GrowthParameters parameters, std::uint64_t seed)
     : mesh_(std::move(mesh)), p_(parameters), rng_(seed) {
-  validate(p_);
   geometry::validate(mesh_);
   for (const auto& [name, kind] : boundary) {
     (void)kind;

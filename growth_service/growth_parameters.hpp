@@ -18,6 +18,7 @@ struct GrowthCurve {
   double midpoint = 4.9474;    // x0, days
   double offset = -19.1278;    // y0
   double operator()(double t) const;
+  bool operator==(const GrowthCurve&) const = default;
 };
 
 enum class FibrilUpdate : std::uint8_t {
@@ -54,10 +55,11 @@ struct GrowthParameters {
   // Our choices where the paper is silent (docs/growth.md): both default to the paper's reading.
   bool anastomosis_deactivates_target_tip = true;  // "any active growth tips involved"
   bool construct_boundary_keeps_length = false;    // false: the new segment is v_∥ itself (Eq. 5)
+  bool operator==(const GrowthParameters&) const = default;
 };
 
-// Throws std::invalid_argument("growth.<field>: reason") for the first bad value.
-void validate(const GrowthParameters& p);
+// Valid values are the service's business: it checks the GrowthConfig against the ranges and
+// rules declared in messages.proto before mapping it here (protocol/parameters.hpp).
 
 // The growth time steps live in model/growth_schedule.hpp (shared with the orchestrator).
 using model::fixed_step_times;

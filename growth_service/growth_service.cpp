@@ -5,6 +5,7 @@
 
 #include "growth_service/binary_io.hpp"
 #include "protocol/mesh_codec.hpp"
+#include "protocol/parameters.hpp"
 
 namespace angio::growth {
 
@@ -26,20 +27,19 @@ model::DensityScaleParameters density_scale_from_proto(const v1::DensityScale& d
 std::vector<double> to_vector(const google::protobuf::RepeatedField<double>& f) { return {f.begin(), f.end()}; }
 }  // namespace
 
+// Ranges and cross-field rules come from the annotations in messages.proto, checked by the same
+// code the orchestrator runs on the YAML (protocol/parameters.hpp); this is only the mapping.
 GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
+  protocol::require_valid_parameters(c, "growth");
   GrowthParameters p;
   p.initial_density = c.initial_density();
   p.fragment_count = c.fragment_count();
   p.seeding_density_per_ml = c.seeding_density_per_ml();
   p.fragment_length = c.fragment_length();
-  if (c.has_growth_curve()) {
-    p.growth_curve.amplitude = c.growth_curve().amplitude();
-    p.growth_curve.width = c.growth_curve().width();
-    p.growth_curve.midpoint = c.growth_curve().midpoint();
-    p.growth_curve.offset = c.growth_curve().offset();
-  }
+  const auto& g = c.growth_curve();
+  p.growth_curve = {g.amplitude(), g.width(), g.midpoint(), g.offset()};
   p.length_scale = c.length_scale();
-  if (c.has_density_scale()) p.density_scale = density_scale_from_proto(c.density_scale());
+  p.density_scale = density_scale_from_proto(c.density_scale());
   p.fibril_weight = c.fibril_weight();
   p.parent_weight = c.parent_weight();
   p.fibril_sign_follows_parent = c.fibril_sign_follows_parent();
@@ -49,16 +49,8 @@ GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
   p.vessel_radius = c.vessel_radius();
   p.wall_stopped_tips_keep_stress = c.wall_stopped_tips_keep_stress();
   p.fibril_update = c.fibril_update() == v1::COMPOUNDING ? FibrilUpdate::Compounding : FibrilUpdate::TotalDeformation;
-  if (c.alignment_region_size() != 0) {
-    if (c.alignment_region_size() != 6) invalid("growth.alignment_region: needs 6 values (xmin ymin zmin xmax ymax zmax)");
-    for (int i = 0; i < 6; ++i) p.alignment_region[i] = c.alignment_region(i);
-  }
+  for (int i = 0; i < 6; ++i) p.alignment_region[i] = c.alignment_region(i);
   p.alignment_bin_width_deg = c.alignment_bin_width_deg();
-  try {
-    validate(p);
-  } catch (const std::invalid_argument& e) {
-    invalid(e.what());
-  }
   return p;
 }
 

@@ -11,6 +11,7 @@ struct DensityScaleParameters {
   double c2 = 0.5112;
   double reference_density = 3.0;  // mg/ml; s_ρ(ρ_ref) = 1
   bool released_code = false;      // true: s_ρ = 1 only at exactly ρ_ref, f(ρ) elsewhere
+  bool operator==(const DensityScaleParameters&) const = default;
 };
 
 double density_factor(double rho, const DensityScaleParameters& p);  // f(ρ)

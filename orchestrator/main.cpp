@@ -1,4 +1,5 @@
 // angio-run CONFIG.yaml [--set key.path=value]... [--dry-run] [--quiet | --progress json]
+// angio-run --list-parameters
 // Reads and validates the config (exit 2 on any problem, nothing created), then runs the
 // co-simulation (exit 0 completed, 3 failed, 130 interrupted). See docs/orchestrator.md.
 #include <unistd.h>
@@ -27,9 +28,11 @@ int main(int argc, char** argv) {
   CLI::App app{"angio-run: co-simulation of angiogenesis in a collagen gel (growth + mechanics)"};
   std::string config_path;
   std::vector<std::string> overrides;
-  bool dry_run = false, quiet = false;
+  bool dry_run = false, quiet = false, list_parameters = false;
   std::string progress = "text";
-  app.add_option("config", config_path, "run configuration (YAML)")->required();
+  app.add_option("config", config_path, "run configuration (YAML)");
+  app.add_flag("--list-parameters", list_parameters,
+               "print every model parameter with default, range, unit and meaning (Markdown) and exit");
   app.add_option("--set", overrides, "override a config value: key.path=value (repeatable)")
       ->allow_extra_args(false)
       ->take_all();
@@ -41,6 +44,15 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitConfigError;
+  }
+
+  if (list_parameters) {
+    std::cout << parameter_reference();
+    return kExitCompleted;
+  }
+  if (config_path.empty()) {
+    std::fprintf(stderr, "angio-run: a config file is required (see --help)\n");
+    return kExitConfigError;
   }
 
   RunConfig config;

@@ -1,6 +1,6 @@
 # Protocol v1: generated messages, envelope rules, mesh codec, ZeroMQ transport and traces.
 # Everything the three programs share about talking to each other lives here.
-add_library(angio_protocol_messages angiocosim/v1/messages.proto)
+add_library(angio_protocol_messages angiocosim/v1/parameter_options.proto angiocosim/v1/messages.proto)
 protobuf_generate(TARGET angio_protocol_messages
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
@@ -12,6 +12,9 @@ target_compile_options(angio_protocol_messages PRIVATE -w)
 add_library(angio_protocol
   envelope.cpp
   defaults.cpp
+  parameters.cpp
+  parameter_rules.cpp
+  parameter_reference.cpp
   mesh_codec.cpp
   transport.cpp
   service_host.cpp
@@ -19,7 +22,7 @@ add_library(angio_protocol
   service_client.cpp
   trace.cpp)
 target_include_directories(angio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::geometry cppzmq Threads::Threads PRIVATE CLI11::CLI11)
+target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::geometry angio::model cppzmq Threads::Threads PRIVATE CLI11::CLI11)
 target_compile_definitions(angio_protocol PRIVATE ANGIO_BUILD_ID="${ANGIO_BUILD_ID}")
 add_library(angio::protocol ALIAS angio_protocol)
 

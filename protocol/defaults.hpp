@@ -1,6 +1,7 @@
 #pragma once
-// The model's default parameters (../shared/model.md) as protocol messages: the single source of
-// the defaults. The orchestrator overlays the user's YAML on these; tests start from them.
+// The model's default parameters as protocol messages. The values are not written here: each
+// comes from its field's ParameterSpec in messages.proto (protocol/parameters.hpp), so a default
+// has one home. The orchestrator overlays the user's YAML on these; tests start from them.
 #include "protocol/envelope.hpp"
 
 namespace angio::protocol {

@@ -1,5 +1,7 @@
 #include "mechanics_service/materials/unit_sphere_rule.hpp"
 
+#include "model/unit_sphere_sizes.hpp"
+
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -111,13 +113,9 @@ UnitSphereRule UnitSphereRule::gauss_product(int m) {
 }
 
 UnitSphereRule UnitSphereRule::with_size(std::size_t n) {
-  for (int k = 1; 20 * k * k <= int(n); ++k)
-    if (std::size_t(20 * k * k) == n) return icosahedral(k);
-  for (int m = 1; 2 * m * m <= int(n); ++m)
-    if (std::size_t(2 * m * m) == n) return gauss_product(m);
-  throw std::invalid_argument("unit-sphere rule: " + std::to_string(n) +
-                              " points is not a supported size (20k²: 20, 80, 180, 320, 500, ...; "
-                              "2m²: 32, 50, 72, 98, 128, 200, 288, ...)");
+  if (const int k = model::icosahedral_refinement(n)) return icosahedral(k);
+  if (const int m = model::gauss_product_order(n)) return gauss_product(m);
+  throw std::invalid_argument("unit-sphere rule: " + std::to_string(n) + " points: " + model::kUnitSphereRuleSizes);
 }
 
 }  // namespace angio::mechanics

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "protocol/mesh_codec.hpp"
+#include "protocol/parameters.hpp"
 
 namespace angio::mechanics {
 
@@ -13,89 +14,62 @@ namespace {
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ProtocolError(v1::INVALID_ARGUMENT, "mechanics." + field + ": " + why);
 }
-void positive(const std::string& field, double v) {
-  if (!(v > 0) || !std::isfinite(v)) bad(field, "must be > 0");
+NeoHookeanParameters neo_hookean(const v1::NeoHookean& m) { return {m.youngs_modulus(), m.poisson_ratio()}; }
+
+model::DensityScaleParameters density_scale(const v1::DensityScale& d) {
+  return {d.c0(), d.c1(), d.c2(), d.reference_density(), d.mode() == v1::RELEASED_CODE};
 }
-void non_negative(const std::string& field, double v) {
-  if (!(v >= 0) || !std::isfinite(v)) bad(field, "must be >= 0");
+
+LinearSolverKind linear_solver(v1::LinearSolver s) {
+  switch (s) {
+    case v1::CHOLMOD: return LinearSolverKind::cholmod;
+    case v1::UMFPACK: return LinearSolverKind::umfpack;
+    case v1::LDLT: return LinearSolverKind::ldlt;
+    default: return LinearSolverKind::automatic;  // AUTO or unspecified
+  }
 }
-NeoHookeanParameters neo_hookean(const std::string& field, const v1::NeoHookean& m) {
-  positive(field + ".youngs_modulus", m.youngs_modulus());
-  if (!(m.poisson_ratio() >= 0 && m.poisson_ratio() < 0.5)) bad(field + ".poisson_ratio", "must be in [0, 0.5)");
-  return {m.youngs_modulus(), m.poisson_ratio()};
+
+ActiveStressParameters active_stress(const v1::ActiveStress& a) {
+  ActiveStressParameters p;
+  p.field.magnitude = a.magnitude();
+  p.field.decay = a.decay();
+  p.field.angular_exponent = a.angular_exponent();
+  p.field.cutoff_radius = a.cutoff_radius();
+  p.field.far_field = !a.exact_sum();  // the field's other knobs keep SproutStressField's defaults
+  p.symmetry_images = a.symmetry_images();
+  p.time_ramp = a.time_ramp();
+  for (int i = 0; i < 4 && i < a.ramp_size(); ++i) p.ramp[i] = a.ramp(i);
+  p.density_scale = density_scale(a.density_scale());
+  return p;
+}
+
+SolverParameters solver(const v1::SolverSettings& s) {
+  SolverParameters p;
+  p.newton.max_iterations = int(s.max_newton_iterations());
+  p.newton.residual_tolerance = s.residual_tolerance();
+  p.newton.displacement_tolerance = s.displacement_tolerance();
+  p.newton.energy_tolerance = s.energy_tolerance();
+  p.newton.line_search = s.line_search();
+  p.newton.max_cutbacks = int(s.max_cutbacks());
+  p.threads = int(s.threads());
+  p.active_stress_tolerance = s.active_stress_tolerance();
+  p.linear_solver = linear_solver(s.linear_solver());
+  return p;
 }
 }  // namespace
 
+// Ranges and cross-field rules come from the annotations in messages.proto, checked by the same
+// code the orchestrator runs on the YAML (protocol/parameters.hpp); this is only the mapping.
 MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
+  protocol::require_valid_parameters(c, "mechanics");
   MechanicsParameters p;
-  p.passive.matrix = neo_hookean("matrix", c.matrix());
-  p.passive.vessel = neo_hookean("vessel", c.vessel());
-  non_negative("fibres.modulus", c.fibres().modulus());
-  if (c.fibres().modulus() > 0 && !(c.fibres().exponent() >= 2)) bad("fibres.exponent", "β must be >= 2");
+  p.passive.matrix = neo_hookean(c.matrix());
+  p.passive.vessel = neo_hookean(c.vessel());
   p.passive.fibres = {c.fibres().modulus(), c.fibres().exponent(), c.fibres().quadrature_points()};
-  if (c.fibres().modulus() > 0) {
-    try {
-      (void)UnitSphereRule::with_size(c.fibres().quadrature_points());
-    } catch (const std::invalid_argument& e) {
-      bad("fibres.quadrature_points", e.what());
-    }
-  }
   const auto& ve = c.viscoelastic();
   p.viscoelastic = {ve.enabled(), ve.relaxation_time(), ve.g0(), ve.g1()};
-  if (ve.enabled()) {
-    positive("viscoelastic.relaxation_time", ve.relaxation_time());
-    positive("viscoelastic.solve_time_step", ve.solve_time_step());
-    non_negative("viscoelastic.g0", ve.g0());
-    non_negative("viscoelastic.g1", ve.g1());
-    if (!(ve.g0() + ve.g1() > 0)) bad("viscoelastic", "g0 + g1 must be > 0");
-  }
-  const auto& a = c.active_stress();
-  non_negative("active_stress.magnitude", a.magnitude());
-  non_negative("active_stress.decay", a.decay());
-  non_negative("active_stress.angular_exponent", a.angular_exponent());
-  non_negative("active_stress.cutoff_radius", a.cutoff_radius());
-  p.active.field.magnitude = a.magnitude();
-  p.active.field.decay = a.decay();
-  p.active.field.angular_exponent = a.angular_exponent();
-  p.active.field.cutoff_radius = a.cutoff_radius();
-  p.active.field.far_field = !a.exact_sum();  // the field's other knobs keep SproutStressField's defaults
-  p.active.symmetry_images = a.symmetry_images();
-  p.active.time_ramp = a.time_ramp();
-  if (a.time_ramp()) {
-    if (a.ramp_size() != 4) bad("active_stress.ramp", "needs 4 values r0 r1 r2 r3");
-    for (int i = 0; i < 4; ++i) p.active.ramp[i] = a.ramp(i);
-    positive("active_stress.ramp[3]", a.ramp(3));
-  }
-  const auto& d = a.density_scale();
-  p.active.density_scale.c0 = d.c0();
-  p.active.density_scale.c1 = d.c1();
-  p.active.density_scale.c2 = d.c2();
-  p.active.density_scale.reference_density = d.reference_density();
-  p.active.density_scale.released_code = d.mode() == v1::RELEASED_CODE;
-  positive("active_stress.density_scale.reference_density", d.reference_density());
-  if (!(model::density_factor(d.reference_density(), p.active.density_scale) > 0))
-    bad("active_stress.density_scale", "f(ρ_ref) must be > 0");
-  const auto& s = c.solver();
-  if (s.max_newton_iterations() < 1) bad("solver.max_newton_iterations", "must be >= 1");
-  positive("solver.residual_tolerance", s.residual_tolerance());
-  positive("solver.displacement_tolerance", s.displacement_tolerance());
-  p.solver.newton.max_iterations = int(s.max_newton_iterations());
-  p.solver.newton.residual_tolerance = s.residual_tolerance();
-  p.solver.newton.displacement_tolerance = s.displacement_tolerance();
-  p.solver.newton.line_search = s.line_search();
-  if (s.max_cutbacks() > 30) bad("solver.max_cutbacks", "must be <= 30");
-  p.solver.newton.max_cutbacks = int(s.max_cutbacks());
-  p.solver.threads = int(s.threads());
-  non_negative("solver.active_stress_tolerance", s.active_stress_tolerance());
-  p.solver.active_stress_tolerance = s.active_stress_tolerance();
-  switch (s.linear_solver()) {
-    case v1::LINEAR_SOLVER_UNSPECIFIED:
-    case v1::AUTO: p.solver.linear_solver = LinearSolverKind::automatic; break;
-    case v1::CHOLMOD: p.solver.linear_solver = LinearSolverKind::cholmod; break;
-    case v1::UMFPACK: p.solver.linear_solver = LinearSolverKind::umfpack; break;
-    case v1::LDLT: p.solver.linear_solver = LinearSolverKind::ldlt; break;
-    default: bad("solver.linear_solver", "unknown value");
-  }
+  p.active = active_stress(c.active_stress());
+  p.solver = solver(c.solver());
   const std::string& backend = c.backend();
   if (!backend.empty() && backend != "finite_strain" && backend != "small_strain" && backend != "none")
     bad("backend", "unknown backend '" + backend + "' (finite_strain, small_strain, none)");

@@ -88,7 +88,9 @@ bool NewtonSolver::step(NonlinearProblem& problem, Eigen::VectorXd& x, double lo
     rep.energy_norms.push_back(energy0 > 0 ? s * energy / energy0 : 0.0);
     rep.min_jacobian = ev.min_jacobian;
     rep.min_jacobian_element = ev.inverted_element;
-    if ((rel_r <= settings_.residual_tolerance && rel_d <= settings_.displacement_tolerance) ||
+    // FEBio's three norms; the energy one only when asked for (0 = not checked).
+    const bool energy_ok = settings_.energy_tolerance <= 0 || rep.energy_norms.back() <= settings_.energy_tolerance;
+    if ((rel_r <= settings_.residual_tolerance && rel_d <= settings_.displacement_tolerance && energy_ok) ||
         ev.residual_norm <= ev.roundoff_floor)
       return true;
   }

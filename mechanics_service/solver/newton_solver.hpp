@@ -43,6 +43,7 @@ struct NewtonSettings {
   int max_iterations = 25;
   double residual_tolerance = 1e-8;
   double displacement_tolerance = 1e-6;
+  double energy_tolerance = 0;  // |s δu·R| / |δu_1·R_1|; 0 = not checked
   bool line_search = true;
   int max_cutbacks = 5;
   int max_line_search_steps = 8;

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "protocol/defaults.hpp"
+#include "protocol/parameters.hpp"
 #include "protocol/transport.hpp"
 
 namespace angio::orchestrator {
@@ -52,68 +53,9 @@ struct Range {
   }
 };
 const Range kPositive{0, kInf, true, false};
-const Range kNonNegative{0, kInf, false, false};
-const Range kFraction{0, 1, false, false};
 
-// Constraints on the protocol fields, by YAML path. Unlisted doubles must only be finite.
-const std::map<std::string, Range>& field_ranges() {
-  static const std::map<std::string, Range> ranges{
-      {"density_scale.c2", kNonNegative},
-      {"density_scale.reference_density", kPositive},
-      {"growth.initial_density", kPositive},
-      {"growth.seeding_density_per_ml", kPositive},
-      {"growth.fragment_length", kPositive},
-      {"growth.growth_curve.width", kPositive},
-      {"growth.length_scale", kNonNegative},
-      {"growth.fibril_weight", kNonNegative},
-      {"growth.parent_weight", kNonNegative},
-      {"growth.branch_rate", kNonNegative},
-      {"growth.initial_branch_probability", kFraction},
-      {"growth.anastomosis_distance", kNonNegative},
-      {"growth.vessel_radius", kPositive},
-      {"growth.alignment_bin_width_deg", Range{0, 90, true, false}},
-      {"mechanics.matrix.youngs_modulus", kPositive},
-      {"mechanics.matrix.poisson_ratio", Range{-1, 0.5, true, true}},
-      {"mechanics.vessel.youngs_modulus", kPositive},
-      {"mechanics.vessel.poisson_ratio", Range{-1, 0.5, true, true}},
-      {"mechanics.fibres.modulus", kNonNegative},
-      {"mechanics.fibres.exponent", Range{2, kInf, false, false}},
-      {"mechanics.fibres.quadrature_points", Range{1, kInf, false, false}},
-      {"mechanics.viscoelastic.relaxation_time", kPositive},
-      {"mechanics.viscoelastic.g0", kNonNegative},
-      {"mechanics.viscoelastic.g1", kNonNegative},
-      {"mechanics.viscoelastic.solve_time_step", kPositive},
-      {"mechanics.active_stress.magnitude", kNonNegative},
-      {"mechanics.active_stress.decay", kPositive},
-      {"mechanics.active_stress.angular_exponent", kNonNegative},
-      {"mechanics.active_stress.cutoff_radius", kNonNegative},
-      {"mechanics.solver.max_newton_iterations", Range{1, kInf, false, false}},
-      {"mechanics.solver.residual_tolerance", kPositive},
-      {"mechanics.solver.displacement_tolerance", kPositive},
-      {"mechanics.solver.energy_tolerance", kNonNegative},  // 0 = not checked,
-      {"mechanics.solver.active_stress_tolerance", kNonNegative},  // 0 = strict refreshes
-      {"mechanics.solves_per_step", Range{1, kInf, false, false}},
-  };
-  return ranges;
-}
-
-// Repeated fields with a fixed length.
-const std::map<std::string, int>& field_lengths() {
-  static const std::map<std::string, int> lengths{
-      {"growth.alignment_region", 6},
-      {"mechanics.active_stress.ramp", 4},
-  };
-  return lengths;
-}
-
-// Fields the user does not write: the orchestrator fills them (config_yaml) or they come from
-// the one shared key (density_scale).
-const std::set<std::string>& hidden_fields() {
-  static const std::set<std::string> hidden{"growth.config_yaml", "growth.density_scale",
-                                            "mechanics.config_yaml",
-                                            "mechanics.active_stress.density_scale"};
-  return hidden;
-}
+// A field the user does not write (the orchestrator fills it), by its ParameterSpec.
+bool hidden(const pb::FieldDescriptor* f) { return protocol::parameter_spec(*f).hidden(); }
 
 std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
   std::string out;
@@ -262,31 +204,32 @@ class Reader {
     std::vector<std::string> allowed;
     for (int i = 0; i < d->field_count(); ++i) {
       const std::string name = d->field(i)->name();
-      if (!hidden_fields().count(child(path, name))) allowed.push_back(name);
+      if (!hidden(d->field(i))) allowed.push_back(name);
     }
     allowed.insert(allowed.end(), extra_keys.begin(), extra_keys.end());
     if (!check_keys(node, path, allowed)) return;
     for (auto it = node.begin(); it != node.end(); ++it) {
       const std::string key = it->first.Scalar();
       const pb::FieldDescriptor* f = d->FindFieldByName(key);
-      if (f == nullptr || hidden_fields().count(child(path, key))) continue;
+      if (f == nullptr || hidden(f)) continue;
       read_field(it->second, child(path, key), message, f);
     }
   }
 
  private:
+  // Only parses: ranges, lengths and cross-field rules are checked afterwards on the whole
+  // message by protocol::validate_parameters, the same code each service runs at Init.
   void read_field(const YAML::Node& node, const std::string& path, pb::Message* message,
                   const pb::FieldDescriptor* f) {
     const pb::Reflection* r = message->GetReflection();
-    const auto range_it = field_ranges().find(path);
-    const Range range = range_it == field_ranges().end() ? Range{} : range_it->second;
+    written_[path] = node;
+    const Range range{};
     if (f->is_repeated()) {
       if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_DOUBLE) {
         fail(path, node, "cannot be set from a config");
         return;
       }
-      const auto len_it = field_lengths().find(path);
-      auto values = numbers(node, path, len_it == field_lengths().end() ? -1 : len_it->second);
+      auto values = numbers(node, path, -1);
       if (!values) return;
       r->ClearField(message, f);
       for (double v : *values) r->AddDouble(message, f, v);
@@ -342,9 +285,28 @@ class Reader {
     fail(path, node, "unknown value '" + *v + "'; allowed: " + join(names));
   }
 
+ public:
+  // Reports the problems of a validated section where the user wrote the value (or its closest
+  // written parent; a default that fails a rule is reported at the path alone).
+  void report(const std::vector<protocol::ParameterProblem>& found) {
+    for (const auto& p : found) fail(p.path, written_node(p.path), p.reason);
+  }
+
+ private:
+  YAML::Node written_node(std::string path) const {
+    if (const auto bracket = path.find('['); bracket != std::string::npos) path.resize(bracket);
+    for (;;) {
+      if (const auto it = written_.find(path); it != written_.end()) return it->second;
+      const auto dot = path.rfind('.');
+      if (dot == std::string::npos) return YAML::Node(YAML::NodeType::Undefined);
+      path.resize(dot);
+    }
+  }
+
   std::string file_;
   std::set<std::string> overridden_;
   std::vector<std::string> problems_;
+  std::map<std::string, YAML::Node> written_;  // every protocol field the YAML set, by path
 };
 
 // --- overrides -------------------------------------------------------------------------------
@@ -642,24 +604,14 @@ void read_service(Reader& in, const YAML::Node& node, const char* name, pb::Mess
               std::string("angio-") + name, launch, options, path);
 }
 
-// Cross-field checks that one field's range cannot express.
+// The protocol sections are validated by their ParameterSpecs and rules (protocol/parameters.hpp);
+// only run-level rules are written here.
 void check_consistency(Reader& in, const YAML::Node& root, const RunConfig& c) {
-  const auto& region = c.growth.alignment_region();
-  if (region.size() == 6) {
-    for (int i = 0; i < 3; ++i) {
-      if (!(region[i] < region[i + 3])) {
-        in.fail("growth.alignment_region", child_of(child_of(root, "growth"), "alignment_region"),
-                "needs min < max on every axis (xmin ymin zmin xmax ymax zmax)");
-        break;
-      }
-    }
-  }
+  in.report(protocol::validate_parameters(c.density_scale, "density_scale"));
+  in.report(protocol::validate_parameters(c.growth, "growth"));
+  in.report(protocol::validate_parameters(c.mechanics, "mechanics"));
   if (c.run.time_steps == "fixed" && c.run.dt > c.run.end_time)
     in.fail("run.dt", child_of(child_of(root, "run"), "dt"), "must not exceed run.end_time");
-  if (c.mechanics.active_stress().ramp_size() == 4 && !(c.mechanics.active_stress().ramp(3) > 0))
-    in.fail("mechanics.active_stress.ramp",
-            child_of(child_of(child_of(root, "mechanics"), "active_stress"), "ramp"),
-            "the width r3 (4th value) must be > 0");
 }
 
 // --- emitting --------------------------------------------------------------------------------
@@ -673,7 +625,7 @@ void emit_message(YAML::Emitter& out, const pb::Message& message, const std::str
   for (int i = 0; i < d->field_count(); ++i) {
     const pb::FieldDescriptor* f = d->field(i);
     const std::string p = path + "." + f->name();
-    if (hidden_fields().count(p)) continue;
+    if (hidden(f)) continue;
     out << YAML::Key << f->name() << YAML::Value;
     if (f->is_repeated()) {
       out << YAML::Flow << YAML::BeginSeq;
@@ -796,6 +748,15 @@ std::map<std::string, v1::BoundaryKind> boundary_preset(const std::string& name)
   else if (name == "SAC") faces["y_min"] = v1::FIXED;
   else if (name != "UNC") throw std::invalid_argument("unknown boundary preset '" + name + "'");
   return faces;
+}
+
+std::string parameter_reference() {
+  return protocol::parameter_reference_markdown({
+      {"density_scale", v1::DensityScale::descriptor(),
+       "the collagen-density factor s_ρ, one section shared by growth and mechanics"},
+      {"growth", v1::GrowthConfig::descriptor(), "the growth model (angio-growth)"},
+      {"mechanics", v1::MechanicsConfig::descriptor(), "the matrix mechanics (angio-mechanics)"},
+  });
 }
 
 std::vector<double> step_times(const RunSection& run) {

@@ -97,6 +97,10 @@ std::string make_run_id(const RunConfig& config);
 // SAC fixes y_min, UNC fixes none. Throws std::invalid_argument for an unknown name.
 std::map<std::string, v1::BoundaryKind> boundary_preset(const std::string& name);
 
+// docs/parameters.md: the reference of the config's protocol sections (density_scale, growth,
+// mechanics), generated from their annotations.
+std::string parameter_reference();
+
 // The end times t_1 .. t_N of the growth steps.
 std::vector<double> step_times(const RunSection& run);
 

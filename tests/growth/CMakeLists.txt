@@ -3,7 +3,7 @@ angio_add_test(growth_tests
   SOURCES growth_rules_test.cpp coupling_test.cpp determinism_test.cpp
   LIBS angio::growth)
 angio_add_test(growth_service_tests
-  SOURCES service_test.cpp
+  SOURCES service_test.cpp parameters_consumed_test.cpp
   LIBS angio::growth_service)
 angio_add_test(growth_service_socket_tests
   SOURCES service_socket_test.cpp

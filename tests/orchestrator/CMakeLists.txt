@@ -3,9 +3,16 @@
 angio_add_test(orchestrator_unit_tests
   SOURCES config_test.cpp child_process_test.cpp vtk_writer_test.cpp e2e_support.cpp
   LIBS angio::orchestrator)
+# The same values through the orchestrator's reader and through each service's Init handler.
+angio_add_test(parameter_agreement_tests
+  SOURCES parameter_agreement_test.cpp
+  LIBS angio::orchestrator angio::growth_service angio::mechanics_service angio::mechanics_field)
+target_compile_definitions(parameter_agreement_tests PRIVATE ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+
 target_compile_definitions(orchestrator_unit_tests PRIVATE
   ANGIO_RUN_EXE="$<TARGET_FILE:angio-run>"  # e2e_support.cpp is shared; the unit tests never start angio-run
   ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  ANGIO_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   ANGIO_CHECK_VTK="${CMAKE_CURRENT_SOURCE_DIR}/check_vtk.py")
 
 # A scriptable stand-in service (crash, hang, error, sleep on demand) on the real service host.

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "orchestrator/config/run_config.hpp"
 #include "protocol/defaults.hpp"
@@ -256,3 +257,14 @@ TEST_F(ConfigTest, ShippedConfigsAreValid) {
 }
 
 }  // namespace
+
+// docs/parameters.md is generated (angio-run --list-parameters > docs/parameters.md); a change to
+// an annotation in messages.proto must come with the regenerated page.
+TEST(ParameterReference, DocsParametersMdIsCurrent) {
+  std::ifstream in(std::string(ANGIO_DOCS_DIR) + "/parameters.md");
+  ASSERT_TRUE(in) << "docs/parameters.md is missing";
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), parameter_reference())
+      << "docs/parameters.md is stale: regenerate it with build/bin/angio-run --list-parameters > docs/parameters.md";
+}

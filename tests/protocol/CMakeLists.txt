@@ -1,5 +1,5 @@
 angio_add_test(protocol_tests
-  SOURCES messages_test.cpp transport_test.cpp trace_test.cpp defaults_test.cpp
+  SOURCES messages_test.cpp transport_test.cpp trace_test.cpp defaults_test.cpp parameters_test.cpp
   LIBS angio::protocol)
 
 # angio-trace: its library directly, and the program as a user runs it.
