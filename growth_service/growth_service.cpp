@@ -31,7 +31,7 @@ std::vector<double> to_vector(const google::protobuf::RepeatedField<double>& f) 
 // code the orchestrator runs on the YAML (protocol/parameters.hpp); this is only the mapping.
 GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
   protocol::require_valid_parameters(c, "growth");
-  GrowthParameters p;
+  GrowthParameters p{};
   p.initial_density = c.initial_density();
   p.fragment_count = c.fragment_count();
   p.seeding_density_per_ml = c.seeding_density_per_ml();
@@ -51,6 +51,8 @@ GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
   p.fibril_update = c.fibril_update() == v1::COMPOUNDING ? FibrilUpdate::Compounding : FibrilUpdate::TotalDeformation;
   for (int i = 0; i < 6; ++i) p.alignment_region[i] = c.alignment_region(i);
   p.alignment_bin_width_deg = c.alignment_bin_width_deg();
+  p.anastomosis_deactivates_target_tip = c.anastomosis_deactivates_target_tip();
+  p.construct_boundary_keeps_length = c.construct_boundary_keeps_length();
   return p;
 }
 

@@ -11,6 +11,8 @@
 #include <string>
 
 #include "growth_service/growth_model.hpp"
+#include "growth_service/growth_service.hpp"
+#include "protocol/defaults.hpp"
 
 using namespace angio;
 using growth::BoundaryKind;
@@ -26,7 +28,7 @@ void run(double seeding_factor, std::uint64_t seed, bool quiet, double delta) {
   const std::map<std::string, BoundaryKind> lac{{"x_min", BoundaryKind::Mesh},      {"y_min", BoundaryKind::Construct},
                                                 {"z_min", BoundaryKind::Construct}, {"x_max", BoundaryKind::Mesh},
                                                 {"y_max", BoundaryKind::Mesh},      {"z_max", BoundaryKind::Mesh}};
-  growth::GrowthParameters p;
+  growth::GrowthParameters p = growth::parameters_from_proto(protocol::default_growth_config());
   p.seeding_density_per_ml *= seeding_factor;
   if (delta >= 0) p.anastomosis_distance = delta;
   auto t0 = std::chrono::steady_clock::now();

@@ -56,7 +56,7 @@ double clipped_fraction(const Vec3& a, const Vec3& b, const Vec3& lo, const Vec3
 
 TEST(Coupling, HomogeneousDeformationMovesVesselsThetaRhoAndPhi) {
   const geometry::HexMesh mesh = geometry::make_box_mesh(Vec3(0, 0, 0), Vec3(1000, 800, 600), {4, 3, 3});
-  GrowthParameters p;
+  GrowthParameters p = test::default_parameters();
   p.fragment_count = 40;
   GrowthModel m(mesh, test::all_faces(BoundaryKind::Construct), p, 5);
   m.initialise();
@@ -154,7 +154,7 @@ TEST(EcmField, CompoundingWithTrueIncrementsEqualsTotalDeformation) {
 
 TEST(Coupling, BadKinematicsAreRejectedAndLeaveTheModelUnchanged) {
   const geometry::HexMesh mesh = geometry::make_box_mesh(Vec3(0, 0, 0), Vec3(100, 100, 100), {2, 2, 2});
-  GrowthParameters p;
+  GrowthParameters p = test::default_parameters();
   p.fragment_count = 3;
   GrowthModel m(mesh, {}, p, 5);
   m.initialise();
@@ -221,7 +221,7 @@ TEST(Alignment, ClipsToTheRegionAndWeightsByLength) {
 TEST(Alignment, SeededNetworkInARandomFibrilFieldIsIsotropic) {
   // Fibrils uniform on the sphere, no deformation: fragments follow θ(x), whose direction is
   // isotropic by symmetry. A fine mesh keeps fragments in different elements nearly independent.
-  GrowthParameters p;
+  GrowthParameters p = test::default_parameters();
   p.fragment_count = 900;
   p.alignment_region = {0, 0, 0, 3000, 3000, 3000};
   GrowthModel m(geometry::make_box_mesh(Vec3(0, 0, 0), Vec3(3000, 3000, 3000), {30, 30, 30}), {}, p, 21);

@@ -8,7 +8,7 @@ namespace angio::growth {
 namespace {
 
 std::unique_ptr<GrowthModel> make(std::uint64_t seed) {
-  GrowthParameters p;
+  GrowthParameters p = test::default_parameters();
   p.fragment_count = 150;
   auto kinds = test::all_faces(BoundaryKind::Construct);
   kinds["x_max"] = kinds["y_max"] = kinds["z_max"] = BoundaryKind::Mesh;

@@ -80,7 +80,7 @@ GrowthModel* seeded(GrowthParameters p, std::uint64_t seed, std::unique_ptr<Grow
 }
 
 TEST(GrowthRules, BranchingFrequencyMatchesB0DtOverT) {
-  GrowthParameters p;
+  GrowthParameters p = test::default_parameters();
   p.initial_branch_probability = 0;
   p.anastomosis_distance = 0;
   p.fragment_count = 1500;
@@ -103,7 +103,7 @@ TEST(GrowthRules, BranchingFrequencyMatchesB0DtOverT) {
 }
 
 TEST(GrowthRules, InitialFragmentBranchingMatches0_2697) {
-  GrowthParameters p;
+  GrowthParameters p = test::default_parameters();
   p.branch_rate = 0;
   p.anastomosis_distance = 0;
   p.fragment_count = 2500;

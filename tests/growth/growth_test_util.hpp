@@ -6,6 +6,8 @@
 #include <string>
 
 #include "growth_service/growth_model.hpp"
+#include "growth_service/growth_service.hpp"
+#include "protocol/defaults.hpp"
 
 namespace angio::growth::test {
 
@@ -17,9 +19,12 @@ inline std::map<std::string, BoundaryKind> all_faces(BoundaryKind k) {
   return m;
 }
 
+// The model's defaults, from their one home (the annotations in messages.proto).
+inline GrowthParameters default_parameters() { return parameters_from_proto(protocol::default_growth_config()); }
+
 // No branching, no anastomosis: one tip's path is deterministic.
 inline GrowthParameters quiet_parameters() {
-  GrowthParameters p;
+  GrowthParameters p = default_parameters();
   p.branch_rate = 0;
   p.initial_branch_probability = 0;
   p.anastomosis_distance = 0;
