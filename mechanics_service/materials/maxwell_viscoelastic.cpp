@@ -14,9 +14,11 @@ MaxwellViscoelastic::MaxwellViscoelastic(const ViscoelasticParameters& p) : p_(p
 }
 
 double MaxwellViscoelastic::increment_factor(double dt) const {
-  if (!(dt > 0)) throw std::invalid_argument("viscoelastic: solve time step Δt must be > 0");
+  if (!(dt >= 0) || !std::isfinite(dt)) throw std::invalid_argument("viscoelastic: solve time step Δt must be >= 0");
   const double x = dt / p_.relaxation_time;
-  // expm1 keeps γ accurate for Δt ≪ τ, where 1 − e^(−x) cancels.
+  // Δt = 0 (a solve that covers no time, e.g. the initial no-load one of the physical scheme) is
+  // the instantaneous limit γ → 1. expm1 keeps γ accurate for Δt ≪ τ, where 1 − e^(−x) cancels.
+  if (x < 1e-300) return 1.0;
   return -std::expm1(-x) / x;
 }
 

@@ -68,6 +68,7 @@ v1::Envelope MechanicsHandler::init(const v1::Init& in) {
   nodes_ = s.mesh.node_count();
   elements_ = s.mesh.element_count();
   dt_ = p.viscoelastic.enabled ? in.mechanics().viscoelastic().solve_time_step() : 1.0;
+  physical_time_ = p.viscoelastic.enabled && in.mechanics().viscoelastic().time_scheme() == v1::PHYSICAL;
   v1::Envelope reply;
   auto* r = reply.mutable_init_reply();
   r->set_service_name("angio-mechanics");
@@ -99,7 +100,12 @@ v1::Envelope MechanicsHandler::solve(const v1::MechanicsSolve& in, std::uint32_t
   if (in.density_size() > 0) protocol::require_size("density", in.density_size(), nodes_, 1);
   l.phi.assign(in.phi().begin(), in.phi().end());
   l.density.assign(in.density().begin(), in.density().end());
-  const MechanicsResult r = backend_->solve(l, dt_);
+  if (!(in.time_step() >= 0) || !std::isfinite(in.time_step()))
+    throw ProtocolError(v1::INVALID_ARGUMENT, "time_step: must be a finite number of days >= 0");
+  // The physical scheme integrates the Maxwell law over the growth time the solve covers, so more
+  // solves per step refine the same history instead of adding strain (docs/mechanics.md).
+  const double dt = physical_time_ ? in.time_step() * kSecondsPerDay : dt_;
+  const MechanicsResult r = backend_->solve(l, dt);
   if (!r.report.converged) {
     const v1::ErrorCode code = r.report.inverted ? v1::ELEMENT_INVERTED : v1::SOLVE_FAILED;
     std::string reason = r.report.inverted

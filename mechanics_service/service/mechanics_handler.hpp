@@ -32,7 +32,9 @@ class MechanicsHandler {
   ActiveStressFactory factory_;
   std::unique_ptr<MechanicsBackend> backend_;
   std::size_t nodes_ = 0, elements_ = 0;
-  double dt_ = 1;
+  double dt_ = 1;               // s, the published scheme's fixed Δt per solve
+  bool physical_time_ = false;  // Δt = MechanicsSolve.time_step instead
+  static constexpr double kSecondsPerDay = 86400.0;
   std::uint32_t step_ = 0;
 };
 
