@@ -5,6 +5,8 @@ add_library(angio_orchestrator
   supervision/child_process.cpp
   supervision/interrupt.cpp
   supervision/service_link.cpp
+  coupling/serial_lockstep.cpp
+  coupling/scheme_choice.cpp
   output/vtk_writer.cpp
   output/run_directory.cpp
   output/progress.cpp
