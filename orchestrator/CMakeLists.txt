@@ -1,17 +1,24 @@
-# angio-run: config (YAML -> typed, validated), process supervision, the lockstep session and the
-# outputs. A library holds everything but main() so the tests link the same code.
+# angio-run: config (YAML -> typed, validated), process supervision, the coupling scheme, the
+# observers that write the outputs, and the session that drives them. A library holds everything
+# but main() so the tests link the same code.
 add_library(angio_orchestrator
   config/run_config.cpp
   supervision/child_process.cpp
   supervision/interrupt.cpp
+  supervision/failure.cpp
   supervision/service_link.cpp
   coupling/serial_lockstep.cpp
   coupling/scheme_choice.cpp
   output/vtk_writer.cpp
   output/run_directory.cpp
   output/progress.cpp
+  observers/frames.cpp
+  observers/stats.cpp
+  observers/checkpoints.cpp
+  observers/progress_lines.cpp
+  observers/run_record.cpp
   session/init_messages.cpp
-  session/frames.cpp
+  session/services.cpp
   session/session.cpp)
 target_include_directories(angio_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::geometry angio::model yaml-cpp

@@ -1,17 +1,17 @@
 #pragma once
-// The lockstep loop of model.md §6, driven over the protocol (docs/orchestrator.md#loop):
-//   Init growth, Init mechanics
-//   step 0:  GrowthStep [0, 0] (apply only: the seeded network, φ, ρ; frame 0)
-//            MechanicsSolve(t = 0, no sprouts)                     — the initial no-load solve
-//   step n:  GrowthStep [t_{n-1}, t_n] with the kinematics of the last solve
-//            solves_per_step × MechanicsSolve(t_n, sprouts, φ, ρ)
-//   step N+1: GrowthStep [t_N, t_N] with the last kinematics (apply only: the final network is
-//            deformed too), last frame, then Shutdown both.
+// One run from start to finish (docs/orchestrator.md#loop). The session is the driver: it starts
+// the two services (session/services.*), hands them to the coupling scheme the config asks for
+// (coupling/), and tells its observers (observers/) what happened; it writes no output itself.
+//   run_started -> start and Init both services -> scheme: steps 0 .. N+1 -> stop both services
+//   -> run_finished (always)
 // Every request and reply goes into trace.pb as it passes. Exit codes: 0 completed, 3 failed
-// (a service died, hung, errored or broke the protocol), 130 interrupted (SIGINT/SIGTERM).
+// (a service died, hung, errored or broke the protocol, or an output could not be written),
+// 130 interrupted (SIGINT/SIGTERM).
 #include <string>
+#include <vector>
 
 #include "orchestrator/config/run_config.hpp"
+#include "orchestrator/observers/run_observer.hpp"
 #include "orchestrator/output/progress.hpp"
 
 namespace angio::orchestrator {
@@ -29,5 +29,11 @@ struct SessionOptions {
 // error never leaves one behind. Throws std::runtime_error only when the run directory cannot be
 // created; every later failure is recorded in the run directory and returned as an exit code.
 int run_session(const RunConfig& config, const SessionOptions& options);
+
+// The same, with more observers. They are notified after the built-in outputs (frames,
+// checkpoints, stats.csv) and before the run directory is finished (summary.json, the rename)
+// and the progress lines; they must outlive the call.
+int run_session(const RunConfig& config, const SessionOptions& options,
+                const std::vector<RunObserver*>& extra_observers);
 
 }  // namespace angio::orchestrator

@@ -55,7 +55,8 @@ void ServiceLink::spawn() {
   try {
     child_ = std::make_unique<ChildProcess>(argv, log_dir_ + "/" + name_ + ".log");
   } catch (const std::exception& e) {
-    throw ServiceFailure(name_, std::string("could not be started: ") + e.what());
+    throw ServiceFailure(name_, FailureKind::kNotStarted,
+                         std::string("could not be started: ") + e.what());
   }
 }
 
@@ -77,9 +78,10 @@ std::string ServiceLink::wait_for_endpoint_file(const std::string& path) {
     const double waited =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (waited > launch_.start_timeout)
-      throw ServiceFailure(name_, "did not publish its endpoint within " +
-                                      seconds_text(launch_.start_timeout) + " s (log: " +
-                                      child_->log_path() + ")");
+      throw ServiceFailure(name_, FailureKind::kNotStarted,
+                           "did not publish its endpoint within " +
+                               seconds_text(launch_.start_timeout) + " s (log: " +
+                               child_->log_path() + ")");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 }
@@ -108,7 +110,7 @@ void ServiceLink::check_alive() {
     std::string cause = status->describe();
     const std::string tail = child_->log_tail(3);
     if (!tail.empty()) cause += "; last log lines:\n" + tail;
-    throw ServiceFailure(name_, cause);
+    throw ServiceFailure(name_, FailureKind::kDied, cause);
   }
 }
 

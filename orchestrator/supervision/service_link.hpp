@@ -2,27 +2,31 @@
 // One service as the session sees it: how it was reached (spawned child or remote endpoint), the
 // ServiceClient that talks to it, and how it is stopped. Call order:
 //   ServiceLink(...) -> spawn() [spawn mode only] -> connect() -> call()* -> stop()
-// Every failure reaches the session as ServiceFailure with a message that names the service and
-// its cause; the session adds the step and the request kind.
+// Every failure reaches the session as ServiceFailure with the service, the kind of failure and a
+// message naming its cause; the session adds the step and the request kind.
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "orchestrator/config/run_config.hpp"
 #include "orchestrator/supervision/child_process.hpp"
+#include "orchestrator/supervision/failure.hpp"
 #include "protocol/service_client.hpp"
 
 namespace angio::orchestrator {
 
-// A service that died, hung, or answered with an error; what() is the cause ("killed by signal 9").
+// A service that could not be started or died (kNotStarted, kDied); what() is the cause
+// ("killed by signal 9").
 class ServiceFailure : public std::runtime_error {
  public:
-  ServiceFailure(std::string service, const std::string& cause)
-      : std::runtime_error(cause), service_(std::move(service)) {}
+  ServiceFailure(std::string service, FailureKind kind, const std::string& cause)
+      : std::runtime_error(cause), service_(std::move(service)), kind_(kind) {}
   const std::string& service() const { return service_; }
+  FailureKind kind() const { return kind_; }
 
  private:
   std::string service_;
+  FailureKind kind_;
 };
 
 class Interrupted : public std::runtime_error {

@@ -13,6 +13,16 @@ target_compile_definitions(orchestrator_unit_tests PRIVATE
 add_executable(angio_fake_service fake_service.cpp)
 target_link_libraries(angio_fake_service PRIVATE angio::protocol)
 
+# Whole sessions inside the test process (run_session with an extra observer), on the fake services.
+angio_add_test(orchestrator_session_tests
+  SOURCES session_observer_test.cpp
+  LIBS angio::orchestrator
+  LABEL e2e TIMEOUT 120)
+add_dependencies(orchestrator_session_tests angio_fake_service)
+target_compile_definitions(orchestrator_session_tests PRIVATE
+  ANGIO_FAKE_SERVICE="$<TARGET_FILE:angio_fake_service>"
+  ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+
 angio_add_test(orchestrator_e2e_tests
   SOURCES run_e2e_test.cpp netns_e2e_test.cpp replay_e2e_test.cpp curve_e2e_test.cpp e2e_support.cpp
   LIBS angio::orchestrator

@@ -9,7 +9,7 @@
 
 #include "geometry/hex_mesh.hpp"
 #include "orchestrator/output/vtk_writer.hpp"
-#include "orchestrator/session/frames.hpp"
+#include "orchestrator/observers/frames.hpp"
 
 namespace fs = std::filesystem;
 using namespace angio::orchestrator;

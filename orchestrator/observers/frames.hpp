@@ -1,6 +1,7 @@
 #pragma once
 // Output frames: turns the latest replies into mesh_NNNN.vtu and vessels_NNNN.vtp and keeps the
 // two .pvd time series up to date. Frame 0 is the initial state (after the no-load solve).
+// FrameObserver decides which steps get a frame; FrameWriter writes one.
 //
 // Mesh fields come from the last MechanicsReply (displacement, J per node and per element,
 // active-stress magnitude) and the last GrowthReply (φ per element, ρ per node, fibril direction
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "geometry/hex_mesh.hpp"
+#include "orchestrator/observers/run_observer.hpp"
 #include "orchestrator/output/vtk_writer.hpp"
 #include "protocol/envelope.hpp"
 
@@ -30,6 +32,25 @@ class FrameWriter {
   std::size_t nodes_, elements_;
   PvdCollection mesh_series_;
   PvdCollection vessel_series_;
+};
+
+// A frame at step 0, at every output_interval-th coupled step before the last, and at the final
+// apply-only step, which stands for step N: its network has been moved by step N's solve, so it
+// overlays the final mesh exactly. The mesh fields are those of the latest solve (on the final
+// step, step N's).
+class FrameObserver final : public RunObserver {
+ public:
+  FrameObserver(std::string run_dir, const geometry::HexMesh& mesh, std::uint32_t output_interval,
+                std::uint32_t steps);
+  bool needs_network(const Step& step) const override;
+  void step_completed(const StepResult& result, const StepTimings&) override;
+  std::size_t frames() const { return writer_.frames(); }
+
+ private:
+  FrameWriter writer_;
+  std::uint32_t output_interval_;
+  std::uint32_t steps_;  // N
+  v1::MechanicsReply latest_solve_;
 };
 
 }  // namespace angio::orchestrator

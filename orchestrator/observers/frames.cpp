@@ -1,4 +1,4 @@
-#include "orchestrator/session/frames.hpp"
+#include "orchestrator/observers/frames.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -64,6 +64,20 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   vessel_series_.add(time, vessel_file);
   mesh_series_.write();
   vessel_series_.write();
+}
+
+FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh,
+                             std::uint32_t output_interval, std::uint32_t steps)
+    : writer_(std::move(run_dir), mesh), output_interval_(output_interval), steps_(steps) {}
+
+bool FrameObserver::needs_network(const Step& step) const {
+  if (step.kind != StepKind::kCoupled) return true;
+  return step.index < steps_ && step.index % output_interval_ == 0;
+}
+
+void FrameObserver::step_completed(const StepResult& result, const StepTimings&) {
+  if (!result.solves.empty()) latest_solve_ = result.solves.back();
+  if (needs_network(result.step)) writer_.write(result.step.time_end, result.growth, latest_solve_);
 }
 
 }  // namespace angio::orchestrator

@@ -1,0 +1,52 @@
+#include "orchestrator/observers/progress_lines.hpp"
+
+#include <cstdio>
+
+#include "orchestrator/observers/stats.hpp"
+
+namespace angio::orchestrator {
+
+void ProgressObserver::run_started(const RunStart& start) {
+  steps_ = static_cast<std::uint32_t>(start.step_times.size());
+  final_dir_ = start.final_dir;
+  char intro[512];
+  std::snprintf(intro, sizeof intro, "run %s: %zu elements, %u steps to day %g, writing %s",
+                start.run_id.c_str(), start.elements, steps_,
+                start.step_times.empty() ? 0.0 : start.step_times.back(), start.run_dir.c_str());
+  progress_.note(intro);
+}
+
+void ProgressObserver::service_started(const ServiceStart& service) {
+  nlohmann::json info{{"event", "started"}, {"service", service.service}};
+  if (service.pid) info["pid"] = *service.pid;
+  else info["endpoint"] = service.endpoint;
+  progress_.event(info);
+}
+
+void ProgressObserver::step_completed(const StepResult& result, const StepTimings& timings) {
+  if (result.step.kind == StepKind::kFinal) return;
+  if (result.step.index == 0) step0_done_ = std::chrono::steady_clock::now();
+  progress_.step(step_stats(result, timings), steps_, eta_seconds(result.step.index));
+}
+
+double ProgressObserver::eta_seconds(std::uint32_t step) const {
+  if (step == 0) return -1;
+  const double since_step0 =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - step0_done_).count();
+  return since_step0 / step * (steps_ - step);
+}
+
+void ProgressObserver::run_finished(const RunOutcome& outcome) {
+  progress_.event({{"event", "finished"},
+                   {"status", outcome.status},
+                   {"reason", outcome.reason},
+                   {"run_dir", final_dir_}});
+  if (outcome.status == "completed") {
+    progress_.note("done in " + Progress::duration(outcome.wall) + ": " + final_dir_);
+  } else {
+    std::fprintf(stderr, "angio-run: %s\nangio-run: run directory %s marked %s\n",
+                 outcome.reason.c_str(), final_dir_.c_str(), outcome.status.c_str());
+  }
+}
+
+}  // namespace angio::orchestrator

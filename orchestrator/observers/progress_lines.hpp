@@ -1,0 +1,31 @@
+#pragma once
+// What angio-run says on stderr while it runs: the opening line, the services it started, one line
+// (or JSON event) per step 0 .. N, and how the run ended. A failure is printed in every progress
+// mode, quiet included: it is the one line a user must see.
+#include <chrono>
+#include <string>
+
+#include "orchestrator/observers/run_observer.hpp"
+#include "orchestrator/output/progress.hpp"
+
+namespace angio::orchestrator {
+
+class ProgressObserver final : public RunObserver {
+ public:
+  explicit ProgressObserver(ProgressMode mode) : progress_(mode) {}
+  void run_started(const RunStart& start) override;
+  void service_started(const ServiceStart& service) override;
+  void step_completed(const StepResult& result, const StepTimings& timings) override;
+  void run_finished(const RunOutcome& outcome) override;
+
+ private:
+  // The remaining steps at the pace since step 0; < 0 (unknown) before step 1.
+  double eta_seconds(std::uint32_t step) const;
+
+  Progress progress_;
+  std::uint32_t steps_ = 0;  // N
+  std::string final_dir_;
+  std::chrono::steady_clock::time_point step0_done_;
+};
+
+}  // namespace angio::orchestrator

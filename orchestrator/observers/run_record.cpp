@@ -1,0 +1,85 @@
+#include "orchestrator/observers/run_record.hpp"
+
+#include <algorithm>
+
+namespace angio::orchestrator {
+
+namespace {
+
+// Growth's state: the time it reached, the alignment histogram and the network counts.
+nlohmann::json growth_summary(const v1::GrowthStatistics& st) {
+  return {
+      {"time", st.time()},
+      {"alignment_histogram",
+       {{"bin_width_deg", st.alignment_bin_width_deg()},
+        {"fractions", std::vector<double>(st.alignment_histogram().begin(),
+                                          st.alignment_histogram().end())}}},
+      {"counts",
+       {{"active_tips", st.active_tips()},
+        {"stress_sprouts", st.stress_sprouts()},
+        {"segments", st.segments()},
+        {"total_length_um", st.total_length()},
+        {"branch_points", st.branch_points()},
+        {"anastomoses", st.anastomoses()},
+        {"free_ends", st.free_ends()},
+        {"fragments", st.fragments()}}},
+      {"mean_phi", st.mean_phi()},
+  };
+}
+
+}  // namespace
+
+void RunRecordObserver::run_started(const RunStart& start) {
+  run_id_ = start.run_id;
+  step_times_ = start.step_times;
+  run_dir_.write_text("config.yaml", resolved_yaml(config_));
+}
+
+void RunRecordObserver::service_ready(const ServiceReady& service) {
+  services_[service.service] = {{"name", service.reply.service_name()},
+                                {"version", service.reply.service_version()},
+                                {"backend", service.reply.backend()},
+                                {"endpoint", service.endpoint}};
+}
+
+void RunRecordObserver::step_completed(const StepResult& result, const StepTimings&) {
+  for (const auto& solve : result.solves) newton_total_ += solve.report().newton_iterations();
+  if (!result.solves.empty()) last_contraction_ = result.solves.back().contraction();
+}
+
+void RunRecordObserver::run_finished(const RunOutcome& outcome) {
+  run_dir_.finish(outcome.status, outcome.reason, summary(outcome));
+}
+
+nlohmann::json RunRecordObserver::summary(const RunOutcome& outcome) const {
+  const ServiceTime& g = outcome.growth;
+  const ServiceTime& m = outcome.mechanics;
+  const double waits = g.wait + m.wait, computes = g.compute + m.compute;
+  nlohmann::json s = growth_summary(outcome.last_growth);
+  s.update({
+      {"run_id", run_id_},
+      {"seed", config_.run.seed},
+      {"steps", step_times_.size()},
+      {"end_time", step_times_.empty() ? 0.0 : step_times_.back()},
+      {"last_step", outcome.last_step},
+      {"last_request", outcome.last_request},
+      {"contraction",
+       {{"exx", last_contraction_.exx()},
+        {"eyy", last_contraction_.eyy()},
+        {"ezz", last_contraction_.ezz()}}},
+      {"newton_iterations", newton_total_},
+      {"wall_time_s",
+       {{"total", outcome.wall},
+        {"growth_compute", g.compute},
+        {"mechanics_compute", m.compute},
+        {"growth_wait", g.wait},
+        {"mechanics_wait", m.wait},
+        {"transport", std::max(0.0, waits - computes)},
+        {"orchestrator", std::max(0.0, outcome.wall - waits)}}},
+      {"frames", frames_.frames()},
+      {"services", services_},
+  });
+  return s;
+}
+
+}  // namespace angio::orchestrator

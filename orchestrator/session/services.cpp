@@ -1,0 +1,223 @@
+#include "orchestrator/session/services.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "orchestrator/session/init_messages.hpp"
+#include "orchestrator/supervision/interrupt.hpp"
+
+namespace angio::orchestrator {
+
+namespace fs = std::filesystem;
+
+SocketDir::SocketDir() {
+  std::string tmpl = (fs::temp_directory_path() / "angio-run-XXXXXX").string();
+  if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + tmpl);
+  path_ = tmpl;
+}
+
+SocketDir::~SocketDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+namespace {
+
+// The client names the channel, the silence and the step; the link's description adds the pid.
+std::string timeout_cause(ServiceLink& link, const protocol::TimeoutError& e) {
+  std::string cause = e.what();
+  const std::string prefix = link.name() + " service ";
+  if (cause.rfind(prefix, 0) == 0) cause = cause.substr(prefix.size());
+  // A CURVE server drops a client it refuses without a word: say so where it is likely.
+  if (link.curve() && !link.client().ever_answered())
+    cause += " (the link uses CurveZMQ and the service never answered: check launch.curve."
+             "server_public_key, and that the service lists this client's key in its "
+             "--curve-authorized-keys)";
+  return cause;
+}
+
+std::string error_reply_text(const ServiceLink& link, const protocol::RemoteError& e,
+                             const std::string& where) {
+  std::string text = link.describe() + " reported an error" + where + ": " + e.what();
+  if (e.error().has_report() && !e.error().report().message().empty())
+    text += " (" + e.error().report().message() + ")";
+  return text;
+}
+
+}  // namespace
+
+Services::Services(const RunConfig& config, const geometry::HexMesh& mesh,
+                   const std::string& log_dir)
+    : config_(config),
+      mesh_(mesh),
+      growth_{Origin::kGrowth,
+              std::make_unique<ServiceLink>("growth", config.growth_launch, log_dir,
+                                            sockets_.path()),
+              {}},
+      mechanics_{Origin::kMechanics,
+                 std::make_unique<ServiceLink>("mechanics", config.mechanics_launch, log_dir,
+                                               sockets_.path()),
+                 {}} {}
+
+const Services::Member& Services::member_named(const std::string& name) const {
+  return name == growth_.link->name() ? growth_ : mechanics_;
+}
+
+void Services::open_trace(const std::string& path, const std::string& run_id) {
+  v1::TraceHeader header;
+  header.set_protocol_version(protocol::kProtocolVersion);
+  header.set_config_yaml(resolved_yaml(config_));
+  header.set_build_id(protocol::build_id());
+  header.set_seed(config_.run.seed);
+  header.set_run_id(run_id);
+  header.set_created_unix(protocol::unix_now());
+  trace_ = std::make_unique<protocol::TraceWriter>(path, header);
+}
+
+void Services::start(const std::string& run_id,
+                     const std::function<void(const ServiceStart&)>& started) {
+  try {
+    for (Member* m : {&growth_, &mechanics_}) {
+      m->link->spawn();
+      ServiceStart info{m->link->name(), std::nullopt, {}};
+      if (m->link->child()) info.pid = m->link->child()->pid();
+      else info.endpoint = m->link->endpoint();
+      started(info);
+    }
+    for (Member* m : {&growth_, &mechanics_}) {
+      m->link->connect(context_, run_id);
+      m->link->client().set_observer([this](const protocol::WireEvent& e) {
+        trace_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix,
+                      e.received_unix);
+      });
+      // Either service dying ends the run, whichever one we are waiting for.
+      m->link->client().set_wait_hook([this] {
+        growth_.link->check_alive();
+        mechanics_.link->check_alive();
+      });
+    }
+  } catch (const ServiceFailure& e) {
+    start_failed(e);
+  }
+}
+
+void Services::start_failed(const ServiceFailure& e) const {
+  const Member& m = member_named(e.service());
+  throw RunFailure({m.origin, e.kind()},
+                   m.link->describe() + " failed while starting: " + e.what());
+}
+
+v1::InitReply Services::init(Origin service, v1::Envelope init) {
+  Member& m = member(service);
+  v1::Envelope reply = call(m, std::move(init), 0, 0);
+  try {
+    check_init_reply(reply.init_reply(), mesh_);
+  } catch (const std::exception& e) {
+    throw RunFailure({m.origin, FailureKind::kInvalidReply}, m.link->describe() + ": " + e.what());
+  }
+  return std::move(*reply.mutable_init_reply());
+}
+
+v1::GrowthReply Services::grow(std::uint32_t step, v1::GrowthStep request) {
+  v1::Envelope envelope;
+  *envelope.mutable_growth_step() = std::move(request);
+  v1::Envelope reply = call(growth_, std::move(envelope), step, 0);
+  last_growth_ = reply.growth_reply().statistics();
+  const int phi = reply.growth_reply().phi_size();
+  if (phi != static_cast<int>(mesh_.element_count()))
+    fail(growth_, FailureKind::kInvalidReply,
+         " sent " + std::to_string(phi) + " φ values for " +
+             std::to_string(mesh_.element_count()) + " elements at step " + std::to_string(step));
+  return std::move(*reply.mutable_growth_reply());
+}
+
+v1::MechanicsReply Services::solve(std::uint32_t step, std::uint32_t iteration,
+                                   v1::MechanicsSolve request) {
+  v1::Envelope envelope;
+  *envelope.mutable_mechanics_solve() = std::move(request);
+  v1::Envelope reply = call(mechanics_, std::move(envelope), step, iteration);
+  v1::MechanicsReply solved = std::move(*reply.mutable_mechanics_reply());
+  const auto& report = solved.report();
+  if (!report.converged())
+    fail(mechanics_, FailureKind::kSolveFailed,
+         " returned an unconverged solve at step " + std::to_string(step) + ": " +
+             report.message());
+  const auto n3 = static_cast<int>(3 * mesh_.node_count());
+  const auto& k = solved.kinematics();
+  if (k.displacement_size() != n3 || k.displacement_increment_size() != n3)
+    fail(mechanics_, FailureKind::kInvalidReply,
+         " sent kinematics of the wrong size at step " + std::to_string(step));
+  return solved;
+}
+
+v1::CheckpointReply Services::checkpoint(Origin service, std::uint32_t step) {
+  v1::Envelope request;
+  request.mutable_checkpoint();
+  v1::Envelope reply = call(member(service), std::move(request), step, 0);
+  return std::move(*reply.mutable_checkpoint_reply());
+}
+
+v1::Envelope Services::call(Member& to, v1::Envelope request, std::uint32_t step,
+                            std::uint32_t iteration) {
+  last_step_ = step;
+  last_request_ = protocol::body_kind(request);
+  try {
+    to.link->check_alive();
+    v1::Envelope reply = to.link->client().call(std::move(request), step, iteration);
+    to.time.wait += to.link->client().last_wait_seconds();
+    to.time.compute += to.link->client().last_remote_compute_seconds();
+    return reply;
+  } catch (const Interrupted&) {
+    throw;
+  } catch (...) {
+    rethrow_call_failure(to);
+  }
+}
+
+// Called from call()'s handler: names the exception in flight by its origin and kind. A service
+// that fails while a signal is pending most likely got the signal too: that is an interruption.
+void Services::rethrow_call_failure(Member& to) const {
+  ServiceLink& link = *to.link;
+  const std::string where =
+      " during step " + std::to_string(last_step_) + " (" + last_request_ + ")";
+  try {
+    throw;
+  } catch (const ServiceFailure& e) {
+    if (interrupt_requested()) throw Interrupted("interrupted");
+    // The wait hook checks both services: the one that died may be the one we were not calling.
+    const Member& dead = member_named(e.service());
+    throw RunFailure({dead.origin, e.kind()}, dead.link->describe() + " " + e.what() + where);
+  } catch (const protocol::TimeoutError& e) {
+    throw RunFailure({to.origin, FailureKind::kTimeout, v1::TIMEOUT},
+                     link.describe() + " " + timeout_cause(link, e));
+  } catch (const protocol::RemoteError& e) {
+    throw RunFailure({to.origin, FailureKind::kErrorReply, e.error().code()},
+                     error_reply_text(link, e, where));
+  } catch (const protocol::ProtocolError& e) {
+    if (interrupt_requested()) throw Interrupted("interrupted");
+    throw RunFailure({to.origin, FailureKind::kProtocolError, e.code()},
+                     link.describe() + " failed" + where + ": " + e.what());
+  } catch (const std::exception& e) {
+    if (interrupt_requested()) throw Interrupted("interrupted");
+    throw RunFailure({to.origin, FailureKind::kTransport},
+                     link.describe() + " failed" + where + ": " + e.what());
+  }
+}
+
+void Services::fail(const Member& from, FailureKind kind, const std::string& what) const {
+  throw RunFailure({from.origin, kind}, from.link->describe() + what);
+}
+
+void Services::stop(const std::string& reason, std::optional<FailureCause> failed) {
+  for (Member* m : {&growth_, &mechanics_}) {
+    // A service that failed may be wedged: it gets no Shutdown, only signals. After our own
+    // failure we trust neither to answer.
+    const bool healthy = !failed || (failed->origin != Origin::kOrchestrator &&
+                                     failed->origin != m->origin);
+    m->link->stop(reason, healthy);
+  }
+  if (trace_) trace_->flush();
+}
+
+}  // namespace angio::orchestrator
