@@ -62,6 +62,9 @@ std::vector<v1::MechanicsReply> SerialLockstep::solve(CoupledServices& services,
   for (std::uint32_t i = 0; i < solves_per_step_; ++i) {
     v1::MechanicsSolve request;
     request.set_time(step.time_end);
+    // Each solve covers an equal share of the step (the physical viscoelastic scheme integrates
+    // over it); the initial step covers no time.
+    request.set_time_step((step.time_end - step.time_begin) / solves_per_step_);
     // The initial solve is the no-load state: the seeded sprouts pull only from step 1 on.
     if (step.kind == StepKind::kCoupled) *request.mutable_sprouts() = growth.sprouts();
     *request.mutable_phi() = growth.phi();
