@@ -9,3 +9,8 @@ angio_add_test(growth_service_socket_tests
   SOURCES service_socket_test.cpp
   LIBS angio::growth_service
   TIMEOUT 60)
+# x <-> y symmetry on a square gel: seeding over 40 seeds, growth rules over 10 mirror pairs.
+angio_add_test(growth_symmetry_tests
+  SOURCES symmetry_test.cpp
+  LIBS angio::growth
+  LABEL unit)
