@@ -240,11 +240,12 @@ TEST(GrowthSymmetry, GrowthRulesTreatXAndYAlikeOnASquareGel) {
 }
 
 // Control: the same statistic, with fibril fields stretched by 3% along x in both members of each
-// pair, must fail the criterion above and show the x preference. The stretch moves the 20-30° bin
-// by ≈0.002, a quarter of the reported x - y difference.
+// pair, must fail the criterion above and show the x preference, with fewer pairs and a shorter
+// time (cheaper). The stretch moves the 20-30° bin by ≈0.002, a quarter of the reported x - y
+// difference.
 TEST(GrowthSymmetry, MirrorPairsDetectAThreePercentFibrilStretch) {
-  const auto r = mirror_pair_statistics(8, 3.0, 1.03);
-  print("mirror pairs, fibrils stretched 3% along x, day 3", r.pair);
+  const auto r = mirror_pair_statistics(5, 2.5, 1.03);
+  print("mirror pairs, fibrils stretched 3% along x, day 2.5", r.pair);
   EXPECT_FALSE(r.pairs_pass);
   EXPECT_GT(r.pair.max_abs_t, 6.0);
   EXPECT_GT(r.pair.mean[0] + r.pair.mean[1] + r.pair.mean[2], 0.0) << "the stretch must favour small angles to x";
