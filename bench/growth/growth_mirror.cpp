@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "growth_service/growth_service.hpp"
+#include "protocol/defaults.hpp"
 #include "growth_service/growth_model.hpp"
 
 using namespace angio;
@@ -22,7 +24,7 @@ int main(int argc, char** argv) {
   std::array<int, 3> div{14, 14, 4};
   std::uint64_t seed = 1;
   int steps = 46;
-  growth::GrowthParameters p;
+  growth::GrowthParameters p = growth::parameters_from_proto(protocol::default_growth_config());
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--div" && i + 3 < argc) for (int d = 0; d < 3; ++d) div[d] = std::stoi(argv[++i]);

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "growth_service/growth_service.hpp"
+#include "protocol/defaults.hpp"
 #include "growth_service/growth_model.hpp"
 
 using namespace angio;
@@ -110,7 +112,7 @@ int main(int argc, char** argv) {
   std::map<std::string, BoundaryKind> kinds;
   for (const char* f : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"}) kinds[f] = BoundaryKind::Mesh;
   if (!walls) kinds["z_min"] = BoundaryKind::Construct;
-  growth::GrowthParameters p;
+  growth::GrowthParameters p = growth::parameters_from_proto(protocol::default_growth_config());
   if (fibril_weight >= 0) p.fibril_weight = fibril_weight;
   if (no_branch) p.branch_rate = 0, p.initial_branch_probability = 0;
   if (no_anast) p.anastomosis_distance = 0;

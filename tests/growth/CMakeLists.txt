@@ -12,5 +12,5 @@ angio_add_test(growth_service_socket_tests
 # x <-> y symmetry on a square gel: seeding over 40 seeds, growth rules over 10 mirror pairs.
 angio_add_test(growth_symmetry_tests
   SOURCES symmetry_test.cpp
-  LIBS angio::growth
+  LIBS angio::growth angio::growth_service
   LABEL unit)

@@ -23,6 +23,7 @@
 
 #include "growth_service/alignment.hpp"
 #include "growth_service/growth_model.hpp"
+#include "growth_test_util.hpp"
 
 namespace angio::growth {
 namespace {
@@ -146,7 +147,7 @@ struct PairResult {
 PairResult grow_mirror_pair(std::uint64_t seed, double t_end, double stretch_x = 1.0) {
   const auto mesh = square_gel();
   const auto kinds = square_gel_boundaries();
-  const GrowthParameters p;
+  const GrowthParameters p = test::default_parameters();
   GrowthModel source(mesh, kinds, p, seed);
   source.initialise();
   std::vector<Vec3> theta = source.ecm().fibrils();
@@ -184,7 +185,7 @@ TEST(GrowthSymmetry, SeedingTreatsXAndYAlikeOnASquareGel) {
   const auto iso = isotropic_alignment(10);
   std::vector<Histogram> fibril_d, fragment_d, fibril_x_iso, fibril_y_iso;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
-    GrowthModel m(mesh, kinds, GrowthParameters{}, seed);
+    GrowthModel m(mesh, kinds, test::default_parameters(), seed);
     m.initialise();
     const auto f = fibril_histograms(m.ecm().fibrils());
     fibril_d.push_back(x_minus_y(f));
