@@ -15,6 +15,7 @@ add_library(angio_protocol
   parameters.cpp
   parameter_rules.cpp
   parameter_reference.cpp
+  backend_properties.cpp
   mesh_codec.cpp
   transport.cpp
   service_host.cpp

@@ -195,6 +195,7 @@ void list_into(const pb::Descriptor& type, const std::string& path, v1::Paramete
     if (spec.hidden()) continue;
     const v1::ParameterOwner own = spec.owner() != v1::PARAMETER_OWNER_UNSPECIFIED ? spec.owner() : owner;
     const std::string p = join_path(path, f.name());
+    if (f.cpp_type() == FD::CPPTYPE_MESSAGE && f.is_repeated()) continue;  // listed as their own section
     if (f.cpp_type() == FD::CPPTYPE_MESSAGE) {
       std::map<std::string, std::string> sub;
       for (const auto& item : words(spec.default_value())) {
@@ -234,6 +235,33 @@ void require_valid_parameters(const pb::Message& message, const std::string& pat
   std::string reason;
   for (const auto& p : problems) reason += (reason.empty() ? "" : "; ") + p.text();
   throw ProtocolError(v1::INVALID_ARGUMENT, reason);
+}
+
+std::vector<ParameterProblem> set_parameter_from_text(pb::Message& m, const FD& f, const std::string& text,
+                                                      const std::string& path) {
+  try {
+    set_scalar(m, f, text);
+  } catch (const std::logic_error&) {
+    const std::string expected = f.cpp_type() == FD::CPPTYPE_ENUM ? "one of: " + type_name(f, parameter_spec(f))
+                                 : f.cpp_type() == FD::CPPTYPE_BOOL ? "true or false"
+                                 : f.cpp_type() == FD::CPPTYPE_DOUBLE ? "a number"
+                                                                      : "a non-negative integer";
+    return {{path, "must be " + expected + " (got '" + text + "')"}};
+  }
+  return {};
+}
+
+std::string parameter_text(const pb::Message& m, const FD& f) {
+  const pb::Reflection& r = *m.GetReflection();
+  switch (f.cpp_type()) {
+    case FD::CPPTYPE_DOUBLE: return format_number(r.GetDouble(m, &f));
+    case FD::CPPTYPE_UINT32: return std::to_string(r.GetUInt32(m, &f));
+    case FD::CPPTYPE_UINT64: return std::to_string(r.GetUInt64(m, &f));
+    case FD::CPPTYPE_BOOL: return r.GetBool(m, &f) ? "true" : "false";
+    case FD::CPPTYPE_STRING: return r.GetString(m, &f);
+    case FD::CPPTYPE_ENUM: return lower(r.GetEnum(m, &f)->name());
+    default: return "";
+  }
 }
 
 std::string format_number(double v) {

@@ -46,6 +46,13 @@ std::vector<ParameterProblem> validate_parameters(const pb::Message& message, co
 // ("mechanics.matrix.poisson_ratio: must be in [0, 0.5) (got -0.2)"; several joined by "; ").
 void require_valid_parameters(const pb::Message& message, const std::string& path);
 
+// Sets one scalar field from its text form (a number, true/false, an enum name in any case, a
+// string); returns the problem at `path` when the text does not parse as that type.
+std::vector<ParameterProblem> set_parameter_from_text(pb::Message& message, const pb::FieldDescriptor& field,
+                                                      const std::string& text, const std::string& path);
+// The text form of a scalar field (numbers shortest round-trip, enums in lower case).
+std::string parameter_text(const pb::Message& message, const pb::FieldDescriptor& field);
+
 // "must be > 0", "must be in [0, 0.5)", or "" for an unbounded field.
 std::string describe_range(const ::angiocosim::v1::ParameterSpec& spec);
 

@@ -18,7 +18,7 @@ The study file (paths relative to it; docs/validation.md has the studies of this
   seeds: [1, 2, 3]
   metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts, wall_time_s.total]
   reference: paper            # optional: the case the others are compared with
-  set: {mechanics.solver.threads: 2}   # optional: overrides for every case
+  set: {mechanics.backend_properties.threads: 2}   # optional: overrides for every case
   cases:
     - {name: coarse, set: {domain.divisions: [14, 4, 2]}}
     - {name: paper}

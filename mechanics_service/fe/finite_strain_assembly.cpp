@@ -59,7 +59,7 @@ void FiniteStrainAssembly::set_solve(const std::vector<double>& phi, const std::
   if (phi.size() != mesh_.element_count()) throw std::invalid_argument("assembly: φ needs one value per element");
   if (active_scale.size() != kGaussPoints * mesh_.element_count())
     throw std::invalid_argument("assembly: active scale needs one value per Gauss point");
-  if (viscoelastic_.enabled() && !(dt > 0)) throw std::invalid_argument("assembly: Δt must be > 0");
+  if (viscoelastic_.enabled() && !(dt >= 0)) throw std::invalid_argument("assembly: Δt must be >= 0");
   phi_ = phi;
   active_scale_ = active_scale;
   source_ = source;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "protocol/mesh_codec.hpp"
+#include "protocol/backend_properties.hpp"
 #include "protocol/parameters.hpp"
 
 namespace angio::mechanics {
@@ -35,7 +36,6 @@ ActiveStressParameters active_stress(const v1::ActiveStress& a) {
   p.field.decay = a.decay();
   p.field.angular_exponent = a.angular_exponent();
   p.field.cutoff_radius = a.cutoff_radius();
-  p.field.far_field = !a.exact_sum();  // the field's other knobs keep SproutStressField's defaults
   p.symmetry_images = a.symmetry_images();
   p.time_ramp = a.time_ramp();
   for (int i = 0; i < 4 && i < a.ramp_size(); ++i) p.ramp[i] = a.ramp(i);
@@ -43,7 +43,7 @@ ActiveStressParameters active_stress(const v1::ActiveStress& a) {
   return p;
 }
 
-SolverParameters solver(const v1::SolverSettings& s) {
+SolverParameters solver(const v1::SolverSettings& s, const v1::FiniteStrainProperties& engine) {
   SolverParameters p;
   p.newton.max_iterations = int(s.max_newton_iterations());
   p.newton.residual_tolerance = s.residual_tolerance();
@@ -51,10 +51,20 @@ SolverParameters solver(const v1::SolverSettings& s) {
   p.newton.energy_tolerance = s.energy_tolerance();
   p.newton.line_search = s.line_search();
   p.newton.max_cutbacks = int(s.max_cutbacks());
-  p.threads = int(s.threads());
-  p.active_stress_tolerance = s.active_stress_tolerance();
-  p.linear_solver = linear_solver(s.linear_solver());
+  p.threads = int(engine.threads());
+  p.active_stress_tolerance = engine.active_stress_tolerance();
+  p.linear_solver = linear_solver(engine.linear_solver());
   return p;
+}
+
+// The backend's engine knobs from their name/value pairs, by the declaration both sides share.
+v1::FiniteStrainProperties engine_properties(const v1::MechanicsConfig& c) {
+  auto declared = protocol::builtin_backend_properties(c.backend());
+  if (!declared) bad("backend", "unknown backend '" + c.backend() + "' (finite_strain, small_strain, none)");
+  const auto problems = protocol::read_backend_properties(c.backend_properties(), *declared, "mechanics.backend_properties");
+  if (!problems.empty()) throw ProtocolError(v1::INVALID_ARGUMENT, problems.front().text());
+  auto* finite_strain = dynamic_cast<v1::FiniteStrainProperties*>(declared.get());
+  return finite_strain ? *finite_strain : protocol::with_defaults<v1::FiniteStrainProperties>();
 }
 }  // namespace
 
@@ -68,11 +78,10 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   p.passive.fibres = {c.fibres().modulus(), c.fibres().exponent(), c.fibres().quadrature_points()};
   const auto& ve = c.viscoelastic();
   p.viscoelastic = {ve.enabled(), ve.relaxation_time(), ve.g0(), ve.g1()};
+  const v1::FiniteStrainProperties engine = engine_properties(c);
   p.active = active_stress(c.active_stress());
-  p.solver = solver(c.solver());
-  const std::string& backend = c.backend();
-  if (!backend.empty() && backend != "finite_strain" && backend != "small_strain" && backend != "none")
-    bad("backend", "unknown backend '" + backend + "' (finite_strain, small_strain, none)");
+  p.active.field.far_field = !engine.active_stress_exact_sum();  // the field's other knobs keep its defaults
+  p.solver = solver(c.solver(), engine);
   return p;
 }
 

@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "protocol/backend_properties.hpp"
 #include "protocol/defaults.hpp"
 #include "protocol/parameters.hpp"
 #include "protocol/transport.hpp"
@@ -56,6 +57,11 @@ const Range kPositive{0, kInf, true, false};
 
 // A field the user does not write (the orchestrator fills it), by its ParameterSpec.
 bool hidden(const pb::FieldDescriptor* f) { return protocol::parameter_spec(*f).hidden(); }
+
+// mechanics.backend_properties: a YAML map on the wire as sorted name/value pairs.
+bool is_backend_properties(const pb::FieldDescriptor* f) {
+  return f->message_type() == v1::BackendProperty::descriptor();
+}
 
 std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
   std::string out;
@@ -211,7 +217,7 @@ class Reader {
     for (auto it = node.begin(); it != node.end(); ++it) {
       const std::string key = it->first.Scalar();
       const pb::FieldDescriptor* f = d->FindFieldByName(key);
-      if (f == nullptr || hidden(f)) continue;
+      if (f == nullptr || hidden(f) || is_backend_properties(f)) continue;  // properties: read_properties
       read_field(it->second, child(path, key), message, f);
     }
   }
@@ -597,9 +603,33 @@ void read_launch(Reader& in, const YAML::Node& node, const std::string& path,
   }
 }
 
+// The chosen backend's properties: a built-in backend's declared ones with their defaults filled
+// in (so the run records every value it ran with), or a replacement's as written.
+void read_properties(Reader& in, const YAML::Node& node, v1::MechanicsConfig& m) {
+  m.clear_backend_properties();
+  if (auto declared = protocol::builtin_backend_properties(m.backend())) {
+    if (present(node)) in.read_message(node, "mechanics.backend_properties", declared.get());
+    for (auto& p : protocol::properties_of(*declared)) *m.add_backend_properties() = std::move(p);
+    return;
+  }
+  if (!present(node)) return;
+  if (!node.IsMap()) return in.fail("mechanics.backend_properties", node, "must be a map of name: value");
+  std::map<std::string, std::string> given;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (auto v = in.text(it->second, "mechanics.backend_properties." + key)) given[key] = *v;
+  }
+  for (const auto& [name, value] : given) {
+    auto* p = m.add_backend_properties();
+    p->set_name(name);
+    p->set_value(value);
+  }
+}
+
 void read_service(Reader& in, const YAML::Node& node, const char* name, pb::Message* section,
                   LaunchConfig& launch, const LoadOptions& options, const std::string& path) {
   if (present(node)) in.read_message(node, name, section, {"launch"});
+  if (auto* m = dynamic_cast<v1::MechanicsConfig*>(section)) read_properties(in, child_of(node, "backend_properties"), *m);
   read_launch(in, child_of(node, "launch"), std::string(name) + ".launch",
               std::string("angio-") + name, launch, options, path);
 }
@@ -610,6 +640,10 @@ void check_consistency(Reader& in, const YAML::Node& root, const RunConfig& c) {
   in.report(protocol::validate_parameters(c.density_scale, "density_scale"));
   in.report(protocol::validate_parameters(c.growth, "growth"));
   in.report(protocol::validate_parameters(c.mechanics, "mechanics"));
+  in.report(protocol::validate_parameters(c.coupling, "coupling"));
+  if (auto declared = protocol::builtin_backend_properties(c.mechanics.backend()))
+    in.report(protocol::read_backend_properties(c.mechanics.backend_properties(), *declared,
+                                                "mechanics.backend_properties"));
   if (c.run.time_steps == "fixed" && c.run.dt > c.run.end_time)
     in.fail("run.dt", child_of(child_of(root, "run"), "dt"), "must not exceed run.end_time");
 }
@@ -627,6 +661,15 @@ void emit_message(YAML::Emitter& out, const pb::Message& message, const std::str
     const std::string p = path + "." + f->name();
     if (hidden(f)) continue;
     out << YAML::Key << f->name() << YAML::Value;
+    if (is_backend_properties(f)) {
+      out << YAML::BeginMap;
+      for (int k = 0; k < r->FieldSize(message, f); ++k) {
+        const auto& p = static_cast<const v1::BackendProperty&>(r->GetRepeatedMessage(message, f, k));
+        out << YAML::Key << p.name() << YAML::Value << p.value();
+      }
+      out << YAML::EndMap;
+      continue;
+    }
     if (f->is_repeated()) {
       out << YAML::Flow << YAML::BeginSeq;
       for (int k = 0; k < r->FieldSize(message, f); ++k)
@@ -722,6 +765,8 @@ std::string emit(const RunConfig& c, bool full) {
   emit_run_and_domain(out, c, full);
   out << YAML::Key << "density_scale" << YAML::Value;
   emit_message(out, c.density_scale, "density_scale");
+  out << YAML::Key << "coupling" << YAML::Value;
+  emit_message(out, c.coupling, "coupling");
   out << YAML::Key << "growth" << YAML::Value;
   emit_message(out, c.growth, "growth", [&] {
     if (full) emit_launch(out, c.growth_launch);
@@ -755,7 +800,10 @@ std::string parameter_reference() {
       {"density_scale", v1::DensityScale::descriptor(),
        "the collagen-density factor s_ρ, one section shared by growth and mechanics"},
       {"growth", v1::GrowthConfig::descriptor(), "the growth model (angio-growth)"},
+      {"coupling", v1::CouplingSettings::descriptor(), "how angio-run couples the two services"},
       {"mechanics", v1::MechanicsConfig::descriptor(), "the matrix mechanics (angio-mechanics)"},
+      {"mechanics.backend_properties", v1::FiniteStrainProperties::descriptor(),
+       "engine knobs of the built-in finite_strain and small_strain backends (none has none)"},
   });
 }
 
@@ -792,11 +840,13 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   c.growth = protocol::default_growth_config();
   c.mechanics = protocol::default_mechanics_config();
   c.run.output_dir = "runs/" + fs::path(path).stem().string();
-  if (in.check_keys(root, "", {"run", "domain", "density_scale", "growth", "mechanics"})) {
+  c.coupling = protocol::with_defaults<v1::CouplingSettings>();
+  if (in.check_keys(root, "", {"run", "domain", "density_scale", "coupling", "growth", "mechanics"})) {
     read_run(in, root["run"], c.run);
     read_domain(in, root["domain"], c.domain);
     if (present(root["density_scale"]))
       in.read_message(root["density_scale"], "density_scale", &c.density_scale);
+    if (present(root["coupling"])) in.read_message(root["coupling"], "coupling", &c.coupling);
     read_service(in, root["growth"], "growth", &c.growth, c.growth_launch, options, path);
     read_service(in, root["mechanics"], "mechanics", &c.mechanics, c.mechanics_launch, options,
                  path);

@@ -70,6 +70,7 @@ struct RunConfig {
   RunSection run;
   DomainSection domain;
   v1::DensityScale density_scale;  // one key, copied into growth and mechanics
+  v1::CouplingSettings coupling;   // read by the coupling scheme (orchestrator/coupling/)
   v1::GrowthConfig growth;
   v1::MechanicsConfig mechanics;
   LaunchConfig growth_launch;

@@ -7,7 +7,7 @@
 namespace angio::orchestrator {
 
 std::uint32_t solves_per_step(const RunConfig& config) {
-  return std::max<std::uint32_t>(1, config.mechanics.solves_per_step());
+  return std::max<std::uint32_t>(1, config.coupling.solves_per_step());
 }
 
 std::unique_ptr<CouplingScheme> make_coupling_scheme(const RunConfig& config,

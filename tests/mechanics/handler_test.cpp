@@ -135,8 +135,15 @@ TEST(MechanicsHandler, ConfigIsValidatedWithTheFieldName) {
   c.mutable_active_stress()->clear_ramp();
   expect_bad(c, "mechanics.active_stress.ramp");
   c = small_config();
-  c.mutable_solver()->set_active_stress_tolerance(-1e-5);
-  expect_bad(c, "mechanics.solver.active_stress_tolerance");
+  auto* tol = c.add_backend_properties();
+  tol->set_name("active_stress_tolerance");
+  tol->set_value("-1e-5");
+  expect_bad(c, "mechanics.backend_properties.active_stress_tolerance");
+  c = small_config();
+  auto* unknown = c.add_backend_properties();
+  unknown->set_name("warp_speed");
+  unknown->set_value("9");
+  expect_bad(c, "mechanics.backend_properties.warp_speed");
   v1::Envelope e = init_envelope(small_config());
   e.mutable_init()->mutable_boundary(0)->set_face_set("nowhere");
   MechanicsHandler h(sprout_field_factory());

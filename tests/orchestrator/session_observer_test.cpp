@@ -118,7 +118,7 @@ TEST_F(SessionObservers, AnExtraObserverSeesEveryStepFromZeroToTheFinalOne) {
 
 TEST_F(SessionObservers, SeveralSolvesPerStepAreAllReported) {
   RecordingObserver seen;
-  ASSERT_EQ(run(config("spp", "", {"mechanics.solves_per_step=3"}), seen), kExitCompleted);
+  ASSERT_EQ(run(config("spp", "", {"coupling.solves_per_step=3"}), seen), kExitCompleted);
   EXPECT_EQ(seen.solves, (std::vector<std::size_t>{3, 3, 3, 0}));
 }
 

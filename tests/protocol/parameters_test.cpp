@@ -20,7 +20,7 @@ void fields_of(const pb::Descriptor& d, const std::string& path,
   for (int i = 0; i < d.field_count(); ++i) {
     const auto* f = d.field(i);
     out.emplace_back(path + "." + f->name(), f);
-    if (f->message_type() != nullptr && !parameter_spec(*f).hidden()) fields_of(*f->message_type(), path + "." + f->name(), out);
+    if (f->message_type() != nullptr && !f->is_repeated() && !parameter_spec(*f).hidden()) fields_of(*f->message_type(), path + "." + f->name(), out);
   }
 }
 
@@ -37,12 +37,14 @@ TEST(Parameters, EveryConfigFieldIsAnnotatedWithItsMeaning) {
   fields_of(*v1::GrowthConfig::descriptor(), "growth", all);
   fields_of(*v1::MechanicsConfig::descriptor(), "mechanics", all);
   fields_of(*v1::DensityScale::descriptor(), "density_scale", all);
+  fields_of(*v1::CouplingSettings::descriptor(), "coupling", all);
+  fields_of(*v1::FiniteStrainProperties::descriptor(), "mechanics.backend_properties", all);
   for (const auto& [path, f] : all) {
     const auto& spec = parameter_spec(*f);
     if (f->message_type() != nullptr && !spec.has_help()) continue;  // a section: its fields carry the specs
     EXPECT_TRUE(spec.has_help()) << path << " has no ParameterSpec help line";
     const bool leaf_number = f->message_type() == nullptr &&
-                             (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE || f->is_repeated());
+                             f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE;
     if (leaf_number && !spec.hidden()) {
       EXPECT_TRUE(spec.has_unit()) << path << " has no unit";
     }
@@ -53,6 +55,8 @@ TEST(Parameters, EveryDefaultPassesItsOwnRange) {
   EXPECT_TRUE(validate_parameters(default_growth_config(), "growth").empty());
   EXPECT_TRUE(validate_parameters(default_mechanics_config(), "mechanics").empty());
   EXPECT_TRUE(validate_parameters(default_density_scale(), "density_scale").empty());
+  EXPECT_TRUE(validate_parameters(with_defaults<v1::CouplingSettings>(), "coupling").empty());
+  EXPECT_TRUE(validate_parameters(with_defaults<v1::FiniteStrainProperties>(), "p").empty());
   // And each listed default is the value the message really gets (the listing reads the same spec).
   const auto m = default_mechanics_config();
   for (const auto& e : list_parameters(*v1::MechanicsConfig::descriptor(), "mechanics"))

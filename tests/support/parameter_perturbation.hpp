@@ -103,6 +103,7 @@ inline void leaves(const pb::Message& root, const std::string& root_path, std::v
   for (int i = 0; i < type.field_count(); ++i) {
     const pb::FieldDescriptor& f = *type.field(i);
     const std::string p = path + "." + f.name();
+    if (f.cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE && f.is_repeated()) continue;  // e.g. properties
     if (f.cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
       trail.push_back(i);
       leaves(root, root_path, trail, *f.message_type(), p, out);
