@@ -18,7 +18,8 @@ add_library(angio_mechanics
   solver/newton_solver.cpp
   backend/finite_strain_backend.cpp)
 target_include_directories(angio_mechanics PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_mechanics PUBLIC angio::geometry angio::model Eigen3::Eigen
+# angio::active_stress for S(t) (active_stress_ramp), the field's one time ramp.
+target_link_libraries(angio_mechanics PUBLIC angio::geometry angio::model angio::active_stress Eigen3::Eigen
   SuiteSparse::SuiteSparse OpenMP::OpenMP_CXX)
 add_library(angio::mechanics ALIAS angio_mechanics)
 

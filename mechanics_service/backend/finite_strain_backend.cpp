@@ -21,11 +21,6 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// S(t) = r0 + r1 / (1 + exp(−(t − r2)/r3)) (model.md §4).
-double time_ramp(double t, const std::array<double, 4>& r) {
-  return r[0] + r[1] / (1 + std::exp(-(t - r[2]) / r[3]));
-}
-
 // The FE equations on the free dofs of one solve. Constrained dofs follow the continuation:
 // u_c(λ) = u_c,start + λ (u_c,prescribed − u_c,start).
 class FeProblem final : public NonlinearProblem {
@@ -145,7 +140,8 @@ void FiniteStrainBackend::initialise(const MechanicsSetup& setup, const Mechanic
   const auto& f = a.field;
   if (!(f.magnitude >= 0) || !(f.decay >= 0) || !(f.angular_exponent >= 0) || !(f.cutoff_radius >= 0))
     throw std::invalid_argument("mechanics.active_stress: a, b, N and the cutoff must be >= 0");
-  if (a.time_ramp && !(a.ramp[3] > 0)) throw std::invalid_argument("mechanics.active_stress.ramp: width must be > 0");
+  if (a.time_ramp && !(a.ramp[3] > 0 && std::isfinite(a.ramp[3])))
+    throw std::invalid_argument("mechanics.active_stress.ramp: width must be finite and > 0");
   s->threads = sp.threads > 0 ? sp.threads : omp_get_max_threads();
   s->constraints = std::make_unique<DirichletConstraints>(s->setup.mesh, s->setup.faces, s->setup.prescribed);
   s->assembly = std::make_unique<FiniteStrainAssembly>(s->setup.mesh, p.passive, p.viscoelastic, s->threads);
@@ -206,7 +202,7 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
   }
 
   // S(t) s_ρ(ρ(x_q)) per Gauss point, ρ interpolated with the shape functions (reference labels).
-  const double ramp = ap.time_ramp ? time_ramp(loads.time_days, ap.ramp) : 1.0;
+  const double ramp = ap.time_ramp ? active_stress_ramp(loads.time_days, ap.ramp) : 1.0;
   const auto& ref = s.assembly->reference();
   std::vector<double> scale(kGaussPoints * ne);
   for (std::size_t e = 0; e < ne; ++e)
