@@ -9,6 +9,20 @@ target_link_libraries(angio_protocol_messages PUBLIC protobuf::libprotobuf)
 # Generated code is not ours to warn about.
 target_compile_options(angio_protocol_messages PRIVATE -w)
 
+# Checkpoints: the state messages and their sealed envelope (version, checksum). Protobuf only,
+# no transport, so that the pure mechanics and growth libraries can write their own state.
+add_library(angio_checkpoint_messages angiocosim/v1/checkpoint.proto)
+protobuf_generate(TARGET angio_checkpoint_messages
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(angio_checkpoint_messages PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(angio_checkpoint_messages PUBLIC protobuf::libprotobuf)
+target_compile_options(angio_checkpoint_messages PRIVATE -w)
+add_library(angio_checkpoint checkpoint_blob.cpp)
+target_include_directories(angio_checkpoint PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(angio_checkpoint PUBLIC angio_checkpoint_messages)
+add_library(angio::checkpoint ALIAS angio_checkpoint)
+
 add_library(angio_protocol
   envelope.cpp
   defaults.cpp

@@ -1,6 +1,6 @@
 angio_add_test(protocol_tests
-  SOURCES messages_test.cpp transport_test.cpp trace_test.cpp defaults_test.cpp
-  LIBS angio::protocol)
+  SOURCES messages_test.cpp transport_test.cpp trace_test.cpp defaults_test.cpp checkpoint_blob_test.cpp
+  LIBS angio::protocol angio::checkpoint)
 
 # angio-trace: its library directly, and the program as a user runs it.
 angio_add_test(trace_tool_tests SOURCES trace_tool_test.cpp
