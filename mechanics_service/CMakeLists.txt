@@ -1,7 +1,8 @@
 # Mechanics service (issue 3). Sub-libraries, then the service library and executable.
 add_subdirectory(active_stress)
 
-# Pure FE library: materials, assembly, solvers, backends. No sockets, no protocol.
+# Pure FE library: materials, assembly, solvers, backends. No sockets, no protocol messages;
+# checkpoints are protobuf state messages (angio::checkpoint, serialisation only).
 add_library(angio_mechanics
   materials/neo_hookean.cpp
   materials/unit_sphere_rule.cpp
@@ -12,15 +13,20 @@ add_library(angio_mechanics
   fe/reference_element.cpp
   fe/dirichlet.cpp
   fe/finite_strain_assembly.cpp
+  fe/linearised_active_stress.cpp
   fe/nodal_fields.cpp
   solver/reduced_tangent.cpp
   solver/linear_solver.cpp
   solver/newton_solver.cpp
-  backend/finite_strain_backend.cpp)
+  backend/gel_model.cpp
+  backend/finite_strain_backend.cpp
+  backend/small_strain_backend.cpp
+  backend/no_mechanics_backend.cpp
+  backend/mechanics_backend.cpp)
 target_include_directories(angio_mechanics PUBLIC ${PROJECT_SOURCE_DIR})
 # angio::active_stress for S(t) (active_stress_ramp), the field's one time ramp.
 target_link_libraries(angio_mechanics PUBLIC angio::geometry angio::model angio::active_stress Eigen3::Eigen
-  SuiteSparse::SuiteSparse OpenMP::OpenMP_CXX)
+  SuiteSparse::SuiteSparse OpenMP::OpenMP_CXX PRIVATE angio::checkpoint)
 add_library(angio::mechanics ALIAS angio_mechanics)
 
 # The production active-stress source (SproutStressField behind the ActiveStressSource interface).

@@ -9,7 +9,9 @@
 //     non-finite values, zero sprout directions);
 //   * a solve that does not converge returns report.converged = false (inverted = true when an
 //     element turned inside out, with its id) and leaves the state as it was before the call;
-//   * restore() throws std::invalid_argument for bytes of another format or mesh size.
+//   * restore() throws std::invalid_argument, naming the reason, for bytes that are not a
+//     checkpoint of this format version, a checksum mismatch, a state of another backend or
+//     mesh size, or a non-finite value; the state is then as it was.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -24,6 +26,10 @@
 #include "mechanics_service/solver/linear_solver.hpp"
 #include "mechanics_service/solver/newton_solver.hpp"
 #include "model/density_scale.hpp"
+
+namespace angiocosim::v1 {
+class MechanicsState;
+}
 
 namespace angio::mechanics {
 
@@ -133,17 +139,25 @@ class MechanicsBackend {
   virtual std::string name() const = 0;
   virtual void initialise(const MechanicsSetup& setup, const MechanicsParameters& parameters) = 0;
   virtual MechanicsResult solve(const MechanicsLoads& loads, double dt_seconds) = 0;
-  virtual std::string checkpoint() const = 0;
-  virtual void restore(const std::string& state) = 0;
+  // The committed state as a message (checkpoint.proto) and back. load() validates everything
+  // (sizes, finite values) before it changes anything.
+  virtual void save(angiocosim::v1::MechanicsState& state) const = 0;
+  virtual void load(const angiocosim::v1::MechanicsState& state) = 0;
+
+  // The sealed bytes of the state (protocol/checkpoint_blob.hpp, format kCheckpointFormat) with
+  // the caller's step in them, and back: restore() returns that step.
+  std::string checkpoint(std::uint32_t step = 0) const;
+  std::uint32_t restore(const std::string& bytes);
 };
 
 // "finite_strain" (default), "small_strain" (one linearised step per solve), "none".
 // Throws std::invalid_argument for another name.
 std::unique_ptr<MechanicsBackend> make_backend(const std::string& name, ActiveStressFactory factory);
 
-// /2 adds the warm-start data (the last increment and its ramp factor); /1 states still restore
-// (the next solve then starts cold).
-inline constexpr const char* kCheckpointFormat = "angio-mechanics/2";
-inline constexpr const char* kLegacyCheckpointFormat = "angio-mechanics/1";
+// The checkpoint's kind and version (CheckpointBlob) and their name, CheckpointReply.format.
+// 3: a MechanicsState message (1 and 2 were raw binary; they no longer restore).
+inline constexpr const char* kCheckpointKind = "angio-mechanics";
+inline constexpr std::uint32_t kCheckpointVersion = 3;
+inline constexpr const char* kCheckpointFormat = "angio-mechanics/3";
 
 }  // namespace angio::mechanics

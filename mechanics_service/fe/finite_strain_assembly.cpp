@@ -14,27 +14,6 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-// The Gauss points the linearisation check evaluates: the expansion's error grows with the
-// distance from its point, so half the sample is the points that moved farthest, the other half
-// an even spread over the rest. A total order (distance, then index): the sample is deterministic.
-std::vector<std::size_t> check_sample(const std::vector<Eigen::Vector3d>& x,
-                                      const std::vector<Eigen::Vector3d>& anchors, std::size_t sample) {
-  std::vector<std::size_t> order(x.size());
-  for (std::size_t g = 0; g < x.size(); ++g) order[g] = g;
-  const std::size_t far = std::min(x.size(), sample / 2);
-  std::partial_sort(order.begin(), order.begin() + far, order.end(), [&](std::size_t a, std::size_t b) {
-    const double da = (x[a] - anchors[a]).squaredNorm(), db = (x[b] - anchors[b]).squaredNorm();
-    return da != db ? da > db : a < b;
-  });
-  std::vector<std::size_t> chosen(order.begin(), order.begin() + far);
-  if (sample > far && x.size() > far) {
-    std::sort(order.begin() + far, order.end());
-    const std::size_t rest = x.size() - far, step = std::max<std::size_t>(1, rest / (sample - far));
-    for (std::size_t i = 0; i < rest && chosen.size() < sample; i += step) chosen.push_back(order[far + i]);
-  }
-  return chosen;
-}
 }  // namespace
 
 FiniteStrainAssembly::FiniteStrainAssembly(const geometry::HexMesh& mesh,
@@ -54,8 +33,7 @@ FiniteStrainAssembly::FiniteStrainAssembly(const geometry::HexMesh& mesh,
 }
 
 void FiniteStrainAssembly::set_solve(const std::vector<double>& phi, const std::vector<double>& active_scale,
-                                     const ActiveStressSource* source, double dt,
-                                     const ActiveStressSource* near) {
+                                     const ActiveStressSource* source, double dt) {
   if (phi.size() != mesh_.element_count()) throw std::invalid_argument("assembly: φ needs one value per element");
   if (active_scale.size() != kGaussPoints * mesh_.element_count())
     throw std::invalid_argument("assembly: active scale needs one value per Gauss point");
@@ -63,8 +41,6 @@ void FiniteStrainAssembly::set_solve(const std::vector<double>& phi, const std::
   phi_ = phi;
   active_scale_ = active_scale;
   source_ = source;
-  near_ = source ? near : nullptr;
-  frozen_ = false;
   dt_ = dt;
 }
 
@@ -108,64 +84,6 @@ void FiniteStrainAssembly::begin_solve(const std::vector<double>& u) {
   }
 }
 
-double FiniteStrainAssembly::freeze_active_stress(const std::vector<double>& u, bool with_gradient) {
-  if (!source_) return frozen_ = false, 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const bool keep_gradient = !with_gradient && frozen_ && frozen_samples_.size() == kGaussPoints * mesh_.element_count();
-  frozen_at_ = gauss_point_positions(u);
-  std::vector<StressSample> fresh;
-  source_->evaluate(frozen_at_, !keep_gradient, fresh);
-  if (near_) {  // the expansion is of σ_rest = σ_A − σ_near
-    near_->evaluate(frozen_at_, !keep_gradient, near_samples_);
-    for (std::size_t g = 0; g < fresh.size(); ++g) {
-      fresh[g].stress -= near_samples_[g].stress;
-      if (!keep_gradient)
-        for (int k = 0; k < 3; ++k) fresh[g].gradient[k] -= near_samples_[g].gradient[k];
-    }
-  }
-  if (keep_gradient) {
-    for (std::size_t g = 0; g < fresh.size(); ++g) {
-      frozen_samples_[g].stress = fresh[g].stress;
-      frozen_samples_[g].pairs = fresh[g].pairs;
-    }
-  } else {
-    frozen_samples_ = std::move(fresh);
-  }
-  frozen_ = true;
-  return seconds_since(t0);
-}
-
-double FiniteStrainAssembly::linearisation_error(const std::vector<double>& u, std::size_t sample,
-                                                 double& seconds) const {
-  if (!frozen_ || !source_) return 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto x = gauss_point_positions(u);
-  const std::vector<std::size_t> chosen = check_sample(x, frozen_at_, sample);
-  std::vector<Vec3> points;
-  for (std::size_t g : chosen) points.push_back(x[g]);
-  std::vector<StressSample> truth, near;
-  source_->evaluate(points, false, truth);
-  if (near_) near_->evaluate(points, false, near);
-  double error2 = 0, norm2 = 0;
-  for (std::size_t i = 0; i < chosen.size(); ++i) {
-    const std::size_t g = chosen[i];
-    const StressSample& f = frozen_samples_[g];
-    const Vec3 d = x[g] - frozen_at_[g];
-    Mat3 model = f.stress + f.gradient[0] * d(0) + f.gradient[1] * d(1) + f.gradient[2] * d(2);
-    if (near_) model += near[i].stress;
-    error2 += (model - truth[i].stress).squaredNorm();
-    norm2 += truth[i].stress.squaredNorm();
-  }
-  seconds += seconds_since(t0);
-  return norm2 > 0 ? std::sqrt(error2 / norm2) : 0.0;
-}
-
-std::uint64_t FiniteStrainAssembly::frozen_pairs() const {
-  std::uint64_t n = 0;
-  for (const auto& s : frozen_samples_) n += s.pairs;
-  return n;
-}
-
 void FiniteStrainAssembly::commit(const std::vector<double>& u) {
   if (!viscoelastic_.enabled()) return;
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -194,29 +112,7 @@ AssemblyEvaluation FiniteStrainAssembly::evaluate(const std::vector<double>& u, 
   AssemblyEvaluation out;
   const bool active = source_ != nullptr && load_factor != 0;
   auto t0 = std::chrono::steady_clock::now();
-  if (active && frozen_) {
-    const auto x = gauss_point_positions(u);
-    samples_.resize(x.size());
-    for (std::size_t g = 0; g < x.size(); ++g) {
-      const StressSample& f = frozen_samples_[g];
-      const Eigen::Vector3d d = x[g] - frozen_at_[g];
-      samples_[g].stress = f.stress + f.gradient[0] * d(0) + f.gradient[1] * d(1) + f.gradient[2] * d(2);
-      samples_[g].gradient = f.gradient;
-    }
-    if (near_) {  // the near part exactly, at the current positions
-      near_->evaluate(x, with_tangent, near_samples_);
-      for (std::size_t g = 0; g < x.size(); ++g) {
-        samples_[g].stress += near_samples_[g].stress;
-        if (with_tangent)
-          for (int k = 0; k < 3; ++k) samples_[g].gradient[k] += near_samples_[g].gradient[k];
-        out.sprout_pairs += near_samples_[g].pairs;
-      }
-    }
-  } else if (active) {
-    source_->evaluate(gauss_point_positions(u), with_tangent, samples_);
-    out.field_evaluated = true;
-    for (const auto& s : samples_) out.sprout_pairs += s.pairs;
-  }
+  if (active) source_->evaluate(gauss_point_positions(u), with_tangent, samples_);
   out.active_seconds = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
 

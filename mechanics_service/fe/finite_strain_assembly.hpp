@@ -7,7 +7,7 @@
 //
 // Call order: construct → set_solve(φ, active scale, source, Δt) → begin_solve(u_committed) →
 // evaluate(u, λ, …) any number of times → commit(u_converged) after a converged solve. The
-// committed viscoelastic history is only changed by commit() and restore_history().
+// committed viscoelastic history is only changed by commit() and through history() (restore).
 #include <cstdint>
 #include <vector>
 
@@ -30,8 +30,6 @@ struct AssemblyEvaluation {
   double min_jacobian = 1;
   std::uint32_t min_jacobian_element = 0;
   bool inverted = false;           // some Gauss point has J ≤ 0 (min_jacobian_element names it)
-  std::uint64_t sprout_pairs = 0;  // of the whole field (unfrozen) or of the near part (split)
-  bool field_evaluated = false;    // the whole σ_A field was evaluated (not frozen)
   double active_seconds = 0, element_seconds = 0;
 };
 
@@ -41,30 +39,12 @@ class FiniteStrainAssembly {
                        const ViscoelasticParameters& viscoelastic, int threads);
 
   // φ per element; active_scale per Gauss point (S(t) s_ρ(ρ_q), element-major, 8 per element);
-  // source may be null (no active stress); dt > 0 seconds when the wrapper is enabled. near, if
-  // given, is the source's near part (ActiveStressSource::near_part): see freeze_active_stress.
+  // source may be null (no active stress) and is evaluated at the current Gauss points on every
+  // evaluate() (the solver's speed-ups live in the source: linearised_active_stress.hpp); dt > 0
+  // seconds when the wrapper is enabled.
   void set_solve(const std::vector<double>& phi, const std::vector<double>& active_scale,
-                 const ActiveStressSource* source, double dt, const ActiveStressSource* near = nullptr);
+                 const ActiveStressSource* source, double dt);
   void begin_solve(const std::vector<double>& u_committed);
-  // Frozen active stress: evaluate σ_A and ∂σ_A/∂x once at the Gauss points x_a of u and use a
-  // first-order expansion in every later evaluate() (exact at x_a, consistent tangent):
-  //   without a near part  σ_A(x) ≈ σ_A(x_a) + ∂σ_A/∂x (x − x_a)
-  //   with a near part     σ_A(x) ≈ σ_near(x) + σ_rest(x_a) + ∂σ_rest/∂x (x − x_a),
-  //                        σ_rest = σ_A − σ_near, σ_near evaluated exactly on every residual.
-  // The split linearises only the smooth remainder (its error is ~½(b d)² instead of the near
-  // sources' (d/r)²: docs/mechanics.md, "Split active stress"). Returns the seconds spent.
-  // with_gradient = false re-evaluates the expansion's value only and keeps the gradient of the
-  // previous one (half the cost; the tangent is then that of the earlier point).
-  // unfreeze_active_stress() goes back to evaluating the source on every residual.
-  double freeze_active_stress(const std::vector<double>& u, bool with_gradient = true);
-  void unfreeze_active_stress() { frozen_ = false; }
-  // How far the frozen expansion is from the true σ_A at the Gauss points of u: the full source
-  // is evaluated at `sample` of them (half the ones farthest from their expansion point, half an
-  // even spread) and the relative Frobenius error over them, sqrt(Σ‖σ_model − σ_A‖² / Σ‖σ_A‖²),
-  // is returned: the measure of the far-field accuracy figures, biased towards the points that
-  // moved most, so it overestimates the error over all points. Adds the seconds to `seconds`.
-  double linearisation_error(const std::vector<double>& u, std::size_t sample, double& seconds) const;
-  std::uint64_t frozen_pairs() const;  // source × point pairs of the last freeze
   AssemblyEvaluation evaluate(const std::vector<double>& u, double load_factor, bool with_tangent);
   // Element matrices of the last evaluate(with_tangent = true).
   const std::vector<ElementMatrix>& element_matrices() const { return ke_; }
@@ -92,16 +72,11 @@ class FiniteStrainAssembly {
   int threads_;
   std::vector<double> phi_, active_scale_;
   const ActiveStressSource* source_ = nullptr;
-  const ActiveStressSource* near_ = nullptr;
   double dt_ = 1;
   std::vector<ViscoelasticHistory> history_;  // committed H_{n−1}, per Gauss point
   std::vector<Vec6> elastic_previous_;        // S_e(F_{n−1}) with this solve's φ, per Gauss point
   std::vector<ElementMatrix> ke_;
   std::vector<StressSample> samples_;
-  bool frozen_ = false;
-  std::vector<Eigen::Vector3d> frozen_at_;     // where the expansion's value was evaluated
-  std::vector<StressSample> frozen_samples_;    // σ_A (or σ_rest with a near part) there, and the gradient
-  std::vector<StressSample> near_samples_;      // scratch for σ_near
 };
 
 }  // namespace angio::mechanics

@@ -1,7 +1,6 @@
 #include "mechanics_service/service/mechanics_handler.hpp"
 
 #include <cmath>
-#include <cstring>
 
 #include "mechanics_service/service/mechanics_config.hpp"
 #include "protocol/mesh_codec.hpp"
@@ -128,24 +127,21 @@ v1::Envelope MechanicsHandler::solve(const v1::MechanicsSolve& in, std::uint32_t
 
 v1::Envelope MechanicsHandler::checkpoint() const {
   require_initialised();
-  std::string state(sizeof(std::uint32_t), '\0');
-  std::memcpy(state.data(), &step_, sizeof(step_));
-  state += backend_->checkpoint();
   v1::Envelope reply;
   reply.mutable_checkpoint_reply()->set_format(kCheckpointFormat);
-  reply.mutable_checkpoint_reply()->set_state(state);
+  reply.mutable_checkpoint_reply()->set_state(backend_->checkpoint(step_));
   return reply;
 }
 
 v1::Envelope MechanicsHandler::restore(const v1::Restore& in) {
   require_initialised();
-  if (in.format() != kCheckpointFormat && in.format() != kLegacyCheckpointFormat)
+  if (in.format() != kCheckpointFormat)
     throw ProtocolError(v1::INVALID_ARGUMENT, "restore.format: '" + in.format() + "', expected " + kCheckpointFormat);
-  if (in.state().size() < sizeof(std::uint32_t)) throw ProtocolError(v1::INVALID_ARGUMENT, "restore.state: truncated");
-  std::uint32_t step;
-  std::memcpy(&step, in.state().data(), sizeof(step));
-  backend_->restore(in.state().substr(sizeof(step)));
-  step_ = step;
+  try {
+    step_ = backend_->restore(in.state());
+  } catch (const std::invalid_argument& e) {
+    throw ProtocolError(v1::INVALID_ARGUMENT, std::string("restore.state: ") + e.what());
+  }
   v1::Envelope reply;
   reply.mutable_restore_reply()->set_step(step_);
   return reply;

@@ -1,6 +1,6 @@
 # tests of mechanics
 angio_add_test(mechanics_material_tests SOURCES materials_test.cpp LIBS angio::mechanics)
-angio_add_test(mechanics_fe_tests SOURCES fe_test.cpp LIBS angio::mechanics)
+angio_add_test(mechanics_fe_tests SOURCES fe_test.cpp LIBS angio::mechanics angio::checkpoint)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/active_stress.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/active_stress.cmake)
 endif()

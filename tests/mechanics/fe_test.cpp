@@ -9,6 +9,7 @@
 #include "fe_helpers.hpp"
 #include "mechanics_service/fe/finite_strain_assembly.hpp"
 #include "mechanics_service/materials/neo_hookean.hpp"
+#include "protocol/checkpoint_blob.hpp"
 
 using namespace angio::mechanics;
 using namespace angio::mechanics::testing;
@@ -450,15 +451,14 @@ TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
   auto a = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
   a->initialise(s, p);
   ASSERT_TRUE(a->solve(l, kPublishedDt).report.converged);
-  const std::string state = a->checkpoint();
-  ASSERT_EQ(state.rfind("angio-mechanics/2", 0), 0u);
+  const std::string state = a->checkpoint(7);
   const auto ra = a->solve(l, kPublishedDt);
   // The continuation is warm-started from the checkpointed increment: restore must carry it.
   EXPECT_TRUE(ra.report.warm_started);
   p.solver.threads = 1;
   auto b = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
   b->initialise(s, p);
-  b->restore(state);
+  EXPECT_EQ(b->restore(state), 7u);
   const auto rb = b->solve(l, kPublishedDt);
   ASSERT_TRUE(ra.report.converged && rb.report.converged);
   ASSERT_EQ(ra.displacement.size(), rb.displacement.size());
@@ -470,21 +470,64 @@ TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
   EXPECT_EQ(a->checkpoint(), b->checkpoint());
   EXPECT_THROW(b->restore("angio-growth/1\n"), std::invalid_argument);
   EXPECT_THROW(b->restore(state.substr(0, state.size() - 3)), std::invalid_argument);
-  // A /1 state (no warm-start tail: count, one value per dof, S) restores and solves cold to the
-  // same answer within the solver tolerances.
-  const std::string head2 = "angio-mechanics/2\n";
-  const std::size_t tail = 2 * sizeof(std::uint64_t) + ra.displacement.size() * sizeof(double);
-  const std::string legacy = "angio-mechanics/1\n" + state.substr(head2.size(), state.size() - head2.size() - tail);
-  b->restore(legacy);
-  const auto rl = b->solve(l, kPublishedDt);
-  ASSERT_TRUE(rl.report.converged);
-  EXPECT_FALSE(rl.report.warm_started);
-  double du = 0, inc = 0;
-  for (std::size_t d = 0; d < rl.displacement.size(); ++d) {
-    du = std::max(du, std::abs(rl.displacement[d] - ra.displacement[d]));
-    inc = std::max(inc, std::abs(ra.displacement_increment[d]));
+}
+
+namespace {
+// The reason restore() gave for refusing `bytes` ("" when it accepted them).
+std::string refusal(MechanicsBackend& b, const std::string& bytes) {
+  try {
+    b.restore(bytes);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
   }
-  EXPECT_LT(du / inc, 1e-5);
+  return "";
+}
+}  // namespace
+
+TEST(Backend, CheckpointsRefuseCorruptionOtherVersionsAndNonFiniteValuesWithTheReason) {
+  auto s = lac_setup({7, 2, 1});
+  auto p = gel_parameters();
+  p.passive.fibres.quadrature_points = 80;
+  MechanicsLoads l;
+  l.time_days = 3.0;
+  l.sprouts = random_sprouts(30, {0, 0, 0}, {10250, 2750, 1500}, 9);
+  auto a = make(s, p), b = make(s, p);
+  ASSERT_TRUE(a->solve(l, kPublishedDt).report.converged);
+  const std::string state = a->checkpoint(3), untouched = b->checkpoint();
+  // Every single flipped byte is refused (mostly by the checksum; header bytes by kind, version
+  // or structure), and the refused restores leave the state as it was.
+  int checksum_refusals = 0;
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    std::string bad = state;
+    bad[i] = char(bad[i] ^ 0x10);
+    const std::string why = refusal(*b, bad);
+    ASSERT_NE(why, "") << "byte " << i << " of " << state.size();
+    checksum_refusals += why.find("checksum mismatch") != std::string::npos;
+  }
+  EXPECT_GT(checksum_refusals, int(state.size()) * 9 / 10);
+  EXPECT_EQ(b->checkpoint(), untouched);
+  // A well-sealed state with a NaN, another format version, kind or backend: refused by name.
+  auto resealed = [&](auto change, angio::checkpoint::Format f = {kCheckpointKind, kCheckpointVersion}) {
+    angiocosim::v1::MechanicsState m;
+    angio::checkpoint::open(state, {kCheckpointKind, kCheckpointVersion}, m);
+    change(m);
+    return angio::checkpoint::seal(m, f);
+  };
+  const auto same = [](angiocosim::v1::MechanicsState&) {};
+  EXPECT_EQ(refusal(*b, resealed(same)), "");
+  EXPECT_EQ(refusal(*b, resealed([](auto& m) { m.set_displacement(5, std::nan("")); })),
+            "checkpoint: displacement[5] is not finite");
+  EXPECT_EQ(refusal(*b, resealed([](auto& m) { m.set_viscoelastic_history(0, HUGE_VAL); })),
+            "checkpoint: viscoelastic_history[0] is not finite");
+  EXPECT_EQ(refusal(*b, resealed([](auto& m) { m.set_last_ramp(std::nan("")); })), "checkpoint: last_ramp is not finite");
+  EXPECT_EQ(refusal(*b, resealed(same, {kCheckpointKind, 2})),
+            "checkpoint: format version 2, this build reads only angio-mechanics/3");
+  EXPECT_EQ(refusal(*b, resealed(same, {"angio-growth", 2})),
+            "checkpoint: a 'angio-growth' state, this service reads 'angio-mechanics'");
+  EXPECT_NE(refusal(*b, resealed([](auto& m) { m.set_backend("small_strain"); })).find("'small_strain' backend"),
+            std::string::npos);
+  EXPECT_NE(refusal(*b, resealed([](auto& m) { m.mutable_displacement()->RemoveLast(); })).find("displacement values"),
+            std::string::npos);
 }
 
 TEST(Backend, BadLoadsAreRejected) {

@@ -164,7 +164,7 @@ TEST(MechanicsHandler, CheckpointRestoreGivesBitIdenticalContinuation) {
   const v1::Envelope cp = a.handle(v1::Envelope(
       [] { v1::Envelope e; e.mutable_checkpoint(); return e; }()));
   ASSERT_TRUE(cp.has_checkpoint_reply());
-  EXPECT_EQ(cp.checkpoint_reply().format(), "angio-mechanics/2");
+  EXPECT_EQ(cp.checkpoint_reply().format(), "angio-mechanics/3");
   const std::string next_a = a.handle(solve_envelope(2, 30)).SerializeAsString();
 
   MechanicsHandler b(sprout_field_factory());
@@ -179,6 +179,20 @@ TEST(MechanicsHandler, CheckpointRestoreGivesBitIdenticalContinuation) {
   EXPECT_EQ(next_a, next_b);
   rs.mutable_restore()->set_format("angio-growth/1");
   EXPECT_EQ(code_of(b, rs), v1::INVALID_ARGUMENT);
+  rs.mutable_restore()->set_format("angio-mechanics/2");  // the raw binary formats are gone
+  EXPECT_EQ(code_of(b, rs), v1::INVALID_ARGUMENT);
+  // A flipped byte: INVALID_ARGUMENT with the reason.
+  std::string corrupt = cp.checkpoint_reply().state();
+  corrupt[corrupt.size() / 2] = char(corrupt[corrupt.size() / 2] ^ 1);
+  rs.mutable_restore()->set_format(cp.checkpoint_reply().format());
+  rs.mutable_restore()->set_state(corrupt);
+  try {
+    b.handle(rs);
+    ADD_FAILURE() << "a corrupt state was restored";
+  } catch (const protocol::ProtocolError& e) {
+    EXPECT_EQ(e.code(), v1::INVALID_ARGUMENT);
+    EXPECT_STREQ(e.what(), "restore.state: checkpoint: checksum mismatch: the state is corrupt");
+  }
 }
 
 TEST(MechanicsService, AnswersOverTheSocket) {
