@@ -8,7 +8,8 @@ add_library(angio_growth
   alignment.cpp
   growth_model.cpp)
 target_include_directories(angio_growth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_growth PUBLIC angio::geometry angio::model)
+# angio::checkpoint: checkpoints are GrowthState messages (serialisation only, no transport).
+target_link_libraries(angio_growth PUBLIC angio::geometry angio::model PRIVATE angio::checkpoint)
 add_library(angio::growth ALIAS angio_growth)
 
 # Protocol layer: v1 messages <-> library calls (no sockets, tested directly).

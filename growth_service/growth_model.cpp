@@ -6,8 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "angiocosim/v1/checkpoint.pb.h"
 #include "growth_service/alignment.hpp"
-#include "growth_service/binary_io.hpp"
+#include "protocol/checkpoint_blob.hpp"
 
 namespace angio::growth {
 
@@ -465,117 +466,159 @@ NetworkArrays GrowthModel::network_arrays() const {
   return n;
 }
 
-// Checkpoint "angio-growth/1": see docs/growth.md. Everything that influences later steps is
-// stored bit for bit; the locator, tracer and anastomosis index are rebuilt (their answers do
-// not depend on their construction history).
-std::string GrowthModel::checkpoint() const {
-  BinaryWriter w;
-  w.reserve(4096 + 8 * (u_.size() + 18 * ecm_.node_count() + element_length_.size()) + 64 * net_.points.size() +
-            40 * net_.segments.size() + 32 * net_.tips.size());
-  w.string("angio-growth/1");
-  w.u64(mesh_.node_count());
-  w.u64(mesh_.element_count());
-  w.f64(time_);
-  w.u64(steps_);
-  w.u64(branch_events_);
-  w.u64(anastomoses_);
-  w.string(rng_.state());
-  w.f64s(u_);
-  w.f64s(ecm_.serialize());
-  w.f64s(element_length_);
-  w.u64(net_.fragments);
-  w.u64(net_.points.size());
-  for (std::size_t i = 0; i < net_.points.size(); ++i) {
-    for (int d = 0; d < 3; ++d) w.f64(net_.points[i](d));
-    w.u64(net_.locations[i].element);
-    for (int d = 0; d < 3; ++d) w.f64(net_.locations[i].xi(d));
-    w.i64(net_.tip_at_point[i]);
-  }
-  w.u64(net_.segments.size());
-  for (std::size_t s = 0; s < net_.segments.size(); ++s) {
-    w.u64(net_.segments[s][0]);
-    w.u64(net_.segments[s][1]);
-    w.u64(net_.vessel[s]);
-    w.f64(net_.birth[s]);
-    w.u64(net_.can_branch[s]);
-  }
-  w.u64(net_.tips.size());
-  for (const auto& t : net_.tips) {
-    w.u64(t.point);
-    w.u64(t.segment);
-    w.u64(t.vessel);
-    w.u64(std::uint64_t(t.state));
-  }
-  return w.bytes();
+// Checkpoints: a GrowthState sealed in a CheckpointBlob (checkpoint.proto; docs/growth.md).
+// Everything that influences later steps is stored bit for bit; the locator, tracer and
+// anastomosis index are rebuilt (their answers do not depend on their construction history).
+namespace {
+
+namespace v1 = ::angiocosim::v1;
+constexpr checkpoint::Format kFormat{"angio-growth", kCheckpointVersion};
+
+[[noreturn]] void refuse(const std::string& reason) { throw std::invalid_argument("restore: " + reason); }
+
+template <class Field>
+void require_count(const Field& f, std::size_t n, const char* name) {
+  if (std::size_t(f.size()) != n)
+    refuse(std::string(name) + ": " + std::to_string(f.size()) + " values, expected " + std::to_string(n));
 }
 
-void GrowthModel::restore(const std::string& bytes) {
-  BinaryReader r(bytes);
-  if (r.string() != "angio-growth/1") throw std::invalid_argument("restore: not an angio-growth/1 checkpoint");
-  if (r.u64() != mesh_.node_count() || r.u64() != mesh_.element_count())
-    throw std::invalid_argument("restore: checkpoint belongs to another mesh");
-  const double time = r.f64();
-  const auto steps = std::uint32_t(r.u64());
-  const auto branches = std::uint32_t(r.u64()), fusions = std::uint32_t(r.u64());
-  Random rng;
-  rng.set_state(r.string());
-  std::vector<double> u = r.f64s();
-  if (u.size() != u_.size()) throw std::invalid_argument("restore: displacement of the wrong size");
-  EcmField ecm(mesh_.node_count(), p_.initial_density);
-  ecm.deserialize(r.f64s());
-  std::vector<double> lengths = r.f64s();
-  if (lengths.size() != mesh_.element_count()) throw std::invalid_argument("restore: element lengths of the wrong size");
-  VesselNetwork net;
-  net.fragments = std::uint32_t(r.u64());
-  const std::size_t np = r.count(64);
+void save_network(const VesselNetwork& net, v1::GrowthState& s) {
+  s.set_fragments(net.fragments);
+  for (std::size_t i = 0; i < net.points.size(); ++i) {
+    for (int d = 0; d < 3; ++d) s.add_point_position(net.points[i](d));
+    s.add_point_element(net.locations[i].element);
+    for (int d = 0; d < 3; ++d) s.add_point_xi(net.locations[i].xi(d));
+    s.add_tip_at_point(net.tip_at_point[i]);
+  }
+  for (std::size_t k = 0; k < net.segments.size(); ++k) {
+    s.add_segment_points(net.segments[k][0]);
+    s.add_segment_points(net.segments[k][1]);
+    s.add_segment_vessel(net.vessel[k]);
+    s.add_segment_birth(net.birth[k]);
+    s.add_segment_can_branch(net.can_branch[k]);
+  }
+  for (const auto& t : net.tips) {
+    s.add_tip_point(t.point);
+    s.add_tip_segment(t.segment);
+    s.add_tip_vessel(t.vessel);
+    s.add_tip_state(std::uint32_t(t.state));
+  }
+}
+
+void load_points(const v1::GrowthState& s, std::size_t elements, VesselNetwork& net) {
+  const std::size_t np = std::size_t(s.point_element_size());
+  require_count(s.point_position(), 3 * np, "point_position");
+  require_count(s.point_xi(), 3 * np, "point_xi");
+  require_count(s.tip_at_point(), np, "tip_at_point");
+  checkpoint::require_finite(s.point_position(), "point_position");
+  checkpoint::require_finite(s.point_xi(), "point_xi");
   for (std::size_t i = 0; i < np; ++i) {
-    Vec3 x;
-    for (int d = 0; d < 3; ++d) x(d) = r.f64();
     geometry::PointLocation loc;
-    loc.element = std::uint32_t(r.u64());
-    for (int d = 0; d < 3; ++d) loc.xi(d) = r.f64();
-    if (loc.element >= mesh_.element_count()) throw std::invalid_argument("restore: point in a missing element");
-    net.points.push_back(x);
+    loc.element = s.point_element(int(i));
+    if (loc.element >= elements) refuse("point in a missing element");
+    loc.xi = Vec3(s.point_xi(int(3 * i)), s.point_xi(int(3 * i + 1)), s.point_xi(int(3 * i + 2)));
+    net.points.push_back(Vec3(s.point_position(int(3 * i)), s.point_position(int(3 * i + 1)),
+                              s.point_position(int(3 * i + 2))));
     net.locations.push_back(loc);
-    net.tip_at_point.push_back(std::int32_t(r.i64()));
+    net.tip_at_point.push_back(s.tip_at_point(int(i)));
   }
-  const std::size_t ns = r.count(40);
-  for (std::size_t s = 0; s < ns; ++s) {
-    const auto a = std::uint32_t(r.u64()), b = std::uint32_t(r.u64());
-    if (a >= np || b >= np) throw std::invalid_argument("restore: segment refers to a missing point");
+}
+
+void load_segments(const v1::GrowthState& s, VesselNetwork& net) {
+  const std::size_t ns = std::size_t(s.segment_vessel_size()), np = net.points.size();
+  require_count(s.segment_points(), 2 * ns, "segment_points");
+  require_count(s.segment_birth(), ns, "segment_birth");
+  require_count(s.segment_can_branch(), ns, "segment_can_branch");
+  checkpoint::require_finite(s.segment_birth(), "segment_birth");
+  for (std::size_t k = 0; k < ns; ++k) {
+    const std::uint32_t a = s.segment_points(int(2 * k)), b = s.segment_points(int(2 * k + 1));
+    if (a >= np || b >= np) refuse("segment refers to a missing point");
     net.segments.push_back({a, b});
-    net.vessel.push_back(std::uint32_t(r.u64()));
-    net.birth.push_back(r.f64());
-    net.can_branch.push_back(std::uint8_t(r.u64()));
+    net.vessel.push_back(s.segment_vessel(int(k)));
+    net.birth.push_back(s.segment_birth(int(k)));
+    net.can_branch.push_back(std::uint8_t(s.segment_can_branch(int(k))));
   }
-  const std::size_t nt = r.count(32);
+}
+
+void load_tips(const v1::GrowthState& s, VesselNetwork& net) {
+  const std::size_t nt = std::size_t(s.tip_point_size());
+  require_count(s.tip_segment(), nt, "tip_segment");
+  require_count(s.tip_vessel(), nt, "tip_vessel");
+  require_count(s.tip_state(), nt, "tip_state");
   for (std::size_t i = 0; i < nt; ++i) {
     Tip t;
-    t.point = std::uint32_t(r.u64());
-    t.segment = std::uint32_t(r.u64());
-    t.vessel = std::uint32_t(r.u64());
-    const auto state = r.u64();
-    if (t.point >= np || t.segment >= ns || state > 2) throw std::invalid_argument("restore: corrupt tip");
+    t.point = s.tip_point(int(i));
+    t.segment = s.tip_segment(int(i));
+    t.vessel = s.tip_vessel(int(i));
+    const std::uint32_t state = s.tip_state(int(i));
+    if (t.point >= net.points.size() || t.segment >= net.segments.size() || state > 2) refuse("corrupt tip");
     t.state = TipState(state);
     net.tips.push_back(t);
   }
   for (auto t : net.tip_at_point)
-    if (t < -1 || t >= std::int64_t(nt)) throw std::invalid_argument("restore: corrupt tip map");
-  if (!r.done()) throw std::invalid_argument("restore: trailing bytes");
+    if (t < -1 || t >= std::int64_t(nt)) refuse("corrupt tip map");
+}
+
+VesselNetwork load_network(const v1::GrowthState& s, std::size_t elements) {
+  VesselNetwork net;
+  net.fragments = s.fragments();
+  load_points(s, elements, net);
+  load_segments(s, net);
+  load_tips(s, net);
+  return net;
+}
+
+}  // namespace
+
+std::string GrowthModel::checkpoint(std::uint32_t step) const {
+  v1::GrowthState s;
+  s.set_step(step);
+  s.set_node_count(mesh_.node_count());
+  s.set_element_count(mesh_.element_count());
+  s.set_time(time_);
+  s.set_steps(steps_);
+  s.set_branch_events(branch_events_);
+  s.set_anastomoses(anastomoses_);
+  s.set_random_state(rng_.state());
+  s.mutable_displacement()->Add(u_.begin(), u_.end());
+  const std::vector<double> ecm = ecm_.serialize();
+  s.mutable_ecm()->Add(ecm.begin(), ecm.end());
+  s.mutable_element_length()->Add(element_length_.begin(), element_length_.end());
+  save_network(net_, s);
+  return checkpoint::seal(s, kFormat);
+}
+
+std::uint32_t GrowthModel::restore(const std::string& bytes) {
+  v1::GrowthState s;
+  checkpoint::open(bytes, kFormat, s);
+  if (s.node_count() != mesh_.node_count() || s.element_count() != mesh_.element_count())
+    refuse("checkpoint belongs to another mesh");
+  checkpoint::require_finite(s.time(), "time");
+  Random rng;
+  rng.set_state(s.random_state());
+  require_count(s.displacement(), u_.size(), "displacement");
+  checkpoint::require_finite(s.displacement(), "displacement");
+  checkpoint::require_finite(s.ecm(), "ecm");
+  EcmField ecm(mesh_.node_count(), p_.initial_density);
+  ecm.deserialize(std::vector<double>(s.ecm().begin(), s.ecm().end()));
+  require_count(s.element_length(), mesh_.element_count(), "element_length");
+  checkpoint::require_finite(s.element_length(), "element_length");
+  VesselNetwork net = load_network(s, mesh_.element_count());
   // Everything parsed: commit.
-  time_ = time;
-  steps_ = steps;
-  branch_events_ = branches;
-  anastomoses_ = fusions;
+  time_ = s.time();
+  steps_ = s.steps();
+  branch_events_ = s.branch_events();
+  anastomoses_ = s.anastomoses();
   rng_ = rng;
-  u_ = std::move(u);
+  u_.assign(s.displacement().begin(), s.displacement().end());
   ecm_ = std::move(ecm);
   net_ = std::move(net);
   locator_->update(u_);
   volume_.resize(mesh_.element_count());
   for (std::size_t e = 0; e < mesh_.element_count(); ++e) volume_[e] = geometry::hex8_volume(locator_->element_coordinates(std::uint32_t(e)));
-  element_length_ = std::move(lengths);
+  element_length_.assign(s.element_length().begin(), s.element_length().end());
   rebuild_index();
+  return s.step();
 }
 
 }  // namespace angio::growth

@@ -9,7 +9,9 @@
 //      (ecm().set_fibrils / set_density) and add_fragment() by hand; both only before step 1;
 //   3. any sequence of apply_kinematics() (after each mechanics solve) and grow(t0, t1);
 //   4. outputs at any time: statistics(), phi(), sprouts(), network_arrays();
-//   5. checkpoint() / restore(): restore needs a model built with the same mesh and parameters.
+//   5. checkpoint() / restore(): the sealed GrowthState (checkpoint.proto, format
+//      angio-growth/kCheckpointVersion) with the caller's step in it; restore returns that step
+//      and needs a model built with the same mesh and parameters.
 // Failure rules: bad sizes, non-monotone times, points outside the mesh and corrupt checkpoints
 // throw std::invalid_argument with the reason; the model is unchanged when a call throws, except
 // for grow() failing half-way (not expected; a logic_error).
@@ -66,6 +68,10 @@ struct NetworkArrays {
   std::vector<double> angle_to_x_deg;
 };
 
+// The GrowthState message version in checkpoints (2: protobuf; 1 was raw binary and no longer
+// restores). CheckpointReply.format is "angio-growth/<version>".
+inline constexpr std::uint32_t kCheckpointVersion = 2;
+
 class GrowthModel {
  public:
   GrowthModel(geometry::HexMesh mesh, const std::map<std::string, BoundaryKind>& boundary,
@@ -92,8 +98,8 @@ class GrowthModel {
   std::vector<Sprout> sprouts() const;
   NetworkArrays network_arrays() const;
 
-  std::string checkpoint() const;
-  void restore(const std::string& bytes);
+  std::string checkpoint(std::uint32_t step = 0) const;
+  std::uint32_t restore(const std::string& bytes);
 
   double time() const { return time_; }
   std::uint32_t steps() const { return steps_; }

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "growth_service/binary_io.hpp"
 #include "protocol/mesh_codec.hpp"
 
 namespace angio::growth {
@@ -193,13 +192,9 @@ v1::Envelope GrowthService::growth_step(const v1::Envelope& request) {
 
 v1::Envelope GrowthService::checkpoint() const {
   const GrowthModel& m = require_model();
-  BinaryWriter w;
-  w.string(kCheckpointFormat);
-  w.u64(last_step_);
-  w.string(m.checkpoint());
   v1::Envelope reply;
   reply.mutable_checkpoint_reply()->set_format(kCheckpointFormat);
-  reply.mutable_checkpoint_reply()->set_state(w.bytes());
+  reply.mutable_checkpoint_reply()->set_state(m.checkpoint(last_step_));
   return reply;
 }
 
@@ -207,18 +202,11 @@ v1::Envelope GrowthService::restore(const v1::Restore& restore) {
   GrowthModel& m = require_model();
   if (restore.format() != kCheckpointFormat)
     invalid("restore.format: '" + restore.format() + "', this service reads '" + kCheckpointFormat + "'");
-  std::uint64_t step = 0;
   try {
-    BinaryReader r(restore.state());
-    if (r.string() != kCheckpointFormat) invalid("restore.state: not an angio-growth/1 state");
-    step = r.u64();
-    const std::string model_state = r.string();
-    if (!r.done()) invalid("restore.state: trailing bytes");
-    m.restore(model_state);
+    last_step_ = m.restore(restore.state());
   } catch (const std::invalid_argument& e) {
     invalid(std::string("restore.state: ") + e.what());
   }
-  last_step_ = std::uint32_t(step);
   v1::Envelope reply;
   reply.mutable_restore_reply()->set_step(last_step_);
   return reply;

@@ -18,7 +18,7 @@ namespace angio::growth {
 
 namespace v1 = ::angiocosim::v1;
 
-inline constexpr const char* kCheckpointFormat = "angio-growth/1";
+inline constexpr const char* kCheckpointFormat = "angio-growth/2";  // kind/kCheckpointVersion
 
 // v1::GrowthConfig -> GrowthParameters, validated. Values are taken as given (the orchestrator
 // sends protocol::default_growth_config() overlaid by the user's YAML); only absent sub-messages

@@ -1,7 +1,7 @@
 # tests of growth: the pure library, then the protocol layer (no sockets)
 angio_add_test(growth_tests
   SOURCES growth_rules_test.cpp coupling_test.cpp determinism_test.cpp
-  LIBS angio::growth)
+  LIBS angio::growth angio::checkpoint)
 angio_add_test(growth_service_tests
   SOURCES service_test.cpp
   LIBS angio::growth_service)

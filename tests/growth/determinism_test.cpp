@@ -1,8 +1,11 @@
 // Same seed -> the same network byte for byte; checkpoint at step k + restore = uninterrupted run.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "growth_service/growth_model.hpp"
 #include "growth_test_util.hpp"
+#include "protocol/checkpoint_blob.hpp"
 
 namespace angio::growth {
 namespace {
@@ -82,6 +85,51 @@ TEST(Determinism, CorruptCheckpointsAreRejected) {
   EXPECT_THROW(m->restore("garbage"), std::invalid_argument);
   EXPECT_THROW(m->restore(state.substr(0, state.size() / 2)), std::invalid_argument);
   EXPECT_THROW(m->restore(state + "x"), std::invalid_argument);
+  EXPECT_EQ(m->checkpoint(), before);
+}
+
+// The reason restore() gave for refusing `bytes` ("" when it accepted them).
+std::string refusal(GrowthModel& m, const std::string& bytes) {
+  try {
+    m.restore(bytes);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Determinism, CheckpointsRefuseFlippedBytesNonFiniteValuesAndOtherVersionsWithTheReason) {
+  auto m = make(1);
+  run(*m, 0, 2);
+  const std::string state = m->checkpoint(5), before = m->checkpoint();
+  // Flipped bytes: every one of the header, then a sample through the payload.
+  for (std::size_t i = 0; i < state.size(); i += i < 64 ? 1 : 101) {
+    std::string bad = state;
+    bad[i] = char(bad[i] ^ 0x04);
+    ASSERT_NE(refusal(*m, bad), "") << "byte " << i << " of " << state.size();
+  }
+  std::string flipped = state;
+  flipped[state.size() / 2] = char(flipped[state.size() / 2] ^ 0x01);
+  EXPECT_EQ(refusal(*m, flipped), "checkpoint: checksum mismatch: the state is corrupt");
+  // Well-sealed states with a non-finite value or of another version.
+  const checkpoint::Format format{"angio-growth", kCheckpointVersion};
+  auto resealed = [&](auto change, checkpoint::Format f) {
+    angiocosim::v1::GrowthState g;
+    checkpoint::open(state, format, g);
+    change(g);
+    return checkpoint::seal(g, f);
+  };
+  EXPECT_EQ(refusal(*m, resealed([](auto& g) { g.set_point_position(4, std::nan("")); }, format)),
+            "checkpoint: point_position[4] is not finite");
+  EXPECT_EQ(refusal(*m, resealed([](auto& g) { g.set_time(INFINITY); }, format)), "checkpoint: time is not finite");
+  EXPECT_EQ(refusal(*m, resealed([](auto& g) { g.set_ecm(17, -INFINITY); }, format)), "checkpoint: ecm[17] is not finite");
+  EXPECT_EQ(refusal(*m, resealed([](auto&) {}, {"angio-growth", 1})),
+            "checkpoint: format version 1, this build reads only angio-growth/2");
+  EXPECT_EQ(refusal(*m, resealed([](auto& g) { g.mutable_segment_birth()->RemoveLast(); }, format)).rfind(
+                "restore: segment_birth: ", 0),
+            0u);
+  EXPECT_EQ(m->checkpoint(), before);  // nothing refused changed the model
+  EXPECT_EQ(m->restore(state), 5u);
   EXPECT_EQ(m->checkpoint(), before);
 }
 

@@ -174,6 +174,18 @@ TEST(GrowthService, CheckpointRestoreThroughMessagesContinuesExactly) {
   restore.mutable_restore()->set_state(state.state());
   EXPECT_EQ(resumed.handle(restore).restore_reply().step(), 4u);
   EXPECT_EQ(run(resumed, 4, 10), expected);
+  // A corrupt state is an INVALID_ARGUMENT with the reason, and changes nothing.
+  std::string corrupt = state.state();
+  corrupt[corrupt.size() / 3] = char(corrupt[corrupt.size() / 3] ^ 0x08);
+  restore.mutable_restore()->set_state(corrupt);
+  try {
+    first.handle(restore);
+    ADD_FAILURE() << "a corrupt state was restored";
+  } catch (const ProtocolError& e) {
+    EXPECT_EQ(e.code(), v1::INVALID_ARGUMENT);
+    EXPECT_STREQ(e.what(), "restore.state: checkpoint: checksum mismatch: the state is corrupt");
+  }
+  EXPECT_EQ(first.handle(cp).checkpoint_reply().state(), state.state());
 
   v1::Envelope bye;
   bye.mutable_shutdown();
