@@ -55,6 +55,8 @@ class GelModel {
  public:
   // Validates the mesh and the parameters (std::invalid_argument naming the first bad one).
   GelModel(const MechanicsSetup& setup, const MechanicsParameters& parameters);
+  GelModel(const GelModel&) = delete;  // the FE machinery refers to setup_.mesh
+  GelModel& operator=(const GelModel&) = delete;
 
   SolveLoads prepare_loads(const MechanicsLoads& loads) const;
   // The solve's σ_A behind the decorator (null without sprouts or with a = 0); linearise = false

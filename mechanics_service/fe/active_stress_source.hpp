@@ -19,9 +19,9 @@ class ActiveStressSource {
                         std::vector<StressSample>& out) const = 0;
   // The same sum restricted to the sources within `radius` of each point, with a C¹ taper over
   // the outer `taper` share of the radius: the near part σ_near of the split
-  // σ_A = σ_near + σ_rest that lets the solver linearise only the smooth remainder
-  // (docs/mechanics.md, "Split active stress"). Null when a source cannot split; the solver then
-  // linearises the whole field.
+  // σ_A = σ_near + σ_rest that lets LinearisedActiveStress linearise only the smooth remainder
+  // (docs/mechanics.md, "Split active stress"). Null when a source cannot split; the whole field
+  // is then linearised.
   virtual std::unique_ptr<ActiveStressSource> near_part(double /*radius*/, double /*taper*/) const {
     return nullptr;
   }
