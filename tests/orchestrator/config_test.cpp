@@ -245,7 +245,7 @@ TEST_F(ConfigTest, RunIdFollowsPhysicsNotOutputDir) {
 TEST_F(ConfigTest, ShippedConfigsAreValid) {
   LoadOptions o;
   o.program_dir = dir_.string();
-  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml"}) {
+  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml", "square_gel.yaml"}) {
     const std::string p = std::string(ANGIO_CONFIG_DIR) + "/" + name;
     RunConfig c;
     ASSERT_NO_THROW(c = load_config(p, o)) << p;
