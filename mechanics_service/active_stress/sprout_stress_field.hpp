@@ -50,6 +50,7 @@ struct Sprout {
 struct MirrorPlane {
   int axis;           // the plane x_axis = coordinate
   double coordinate;  // µm
+  bool operator==(const MirrorPlane&) const = default;
 };
 
 struct SproutStressParameters {
@@ -69,6 +70,7 @@ struct SproutStressParameters {
   double far_field_blend = 1.0;    // width of the exact→aggregate blend shell, cell sizes, (0, 1]
   double cell_size = 0.0;          // µm, index cell edge h; 0 = automatic: 2/b with the far
                                    // field, 1/b without (enlarged if the grid would be huge)
+  bool operator==(const SproutStressParameters&) const = default;
 };
 
 struct StressSample {

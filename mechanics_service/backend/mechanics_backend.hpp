@@ -49,6 +49,7 @@ struct ActiveStressParameters {
   std::array<double, 4> ramp{-0.004, 1.0081, 3.0, 0.5436};
   bool symmetry_images = true;
   model::DensityScaleParameters density_scale;
+  bool operator==(const ActiveStressParameters&) const = default;
 };
 
 struct SolverParameters {
@@ -77,6 +78,7 @@ struct SolverParameters {
   // equal. Tolerances keep their meaning (measured from the committed state). Frozen scheme only;
   // the small-strain backend never warm-starts.
   bool warm_start = true;
+  bool operator==(const SolverParameters&) const = default;
 };
 
 struct MechanicsParameters {
@@ -84,6 +86,7 @@ struct MechanicsParameters {
   ViscoelasticParameters viscoelastic;
   ActiveStressParameters active;
   SolverParameters solver;
+  bool operator==(const MechanicsParameters&) const = default;
 };
 
 struct MechanicsLoads {

@@ -16,6 +16,7 @@ struct FibreParameters {
   double modulus = 0;               // ξ, MPa
   double exponent = 2.5;            // β
   std::size_t quadrature_points = 320;
+  bool operator==(const FibreParameters&) const = default;
 };
 
 class FibreDistribution {

@@ -17,6 +17,10 @@ struct ViscoelasticParameters {
   double relaxation_time = 1.08;   // τ, s
   double g0 = 0.0;
   double g1 = 1.0;
+  // How each solve's Δt is chosen (the service uses these; the material takes Δt per call):
+  double solve_time_step = 0;  // s, the published scheme's fixed Δt per solve
+  bool physical_time = false;  // true: Δt = the growth time the solve covers
+  bool operator==(const ViscoelasticParameters&) const = default;
 };
 
 struct ViscoelasticHistory {

@@ -11,6 +11,7 @@ namespace angio::mechanics {
 struct NeoHookeanParameters {
   double youngs_modulus = 0;  // E, MPa
   double poisson_ratio = 0;   // ν ∈ [0, 0.5)
+  bool operator==(const NeoHookeanParameters&) const = default;
 };
 
 class NeoHookean {

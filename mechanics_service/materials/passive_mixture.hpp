@@ -14,6 +14,7 @@ struct PassiveMixtureParameters {
   NeoHookeanParameters matrix{3.452e-5, 0.0};  // ground matrix σ_M, E_M
   NeoHookeanParameters vessel{3.452e-3, 0.0};  // vessels σ_V, E_vess
   FibreParameters fibres{3.452e-4, 2.5, 320};  // ξ = 0 switches the fibres off
+  bool operator==(const PassiveMixtureParameters&) const = default;
 };
 
 class PassiveMixture {

@@ -77,7 +77,8 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   p.passive.vessel = neo_hookean(c.vessel());
   p.passive.fibres = {c.fibres().modulus(), c.fibres().exponent(), c.fibres().quadrature_points()};
   const auto& ve = c.viscoelastic();
-  p.viscoelastic = {ve.enabled(), ve.relaxation_time(), ve.g0(), ve.g1()};
+  p.viscoelastic = {ve.enabled(), ve.relaxation_time(), ve.g0(), ve.g1(), ve.solve_time_step(),
+                    ve.time_scheme() == v1::PHYSICAL};
   const v1::FiniteStrainProperties engine = engine_properties(c);
   p.active = active_stress(c.active_stress());
   p.active.field.far_field = !engine.active_stress_exact_sum();  // the field's other knobs keep its defaults

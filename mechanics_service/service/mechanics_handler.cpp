@@ -66,8 +66,8 @@ v1::Envelope MechanicsHandler::init(const v1::Init& in) {
   backend_ = std::move(backend);
   nodes_ = s.mesh.node_count();
   elements_ = s.mesh.element_count();
-  dt_ = p.viscoelastic.enabled ? in.mechanics().viscoelastic().solve_time_step() : 1.0;
-  physical_time_ = p.viscoelastic.enabled && in.mechanics().viscoelastic().time_scheme() == v1::PHYSICAL;
+  dt_ = p.viscoelastic.enabled ? p.viscoelastic.solve_time_step : 1.0;
+  physical_time_ = p.viscoelastic.enabled && p.viscoelastic.physical_time;
   v1::Envelope reply;
   auto* r = reply.mutable_init_reply();
   r->set_service_name("angio-mechanics");

@@ -47,6 +47,7 @@ struct NewtonSettings {
   bool line_search = true;
   int max_cutbacks = 5;
   int max_line_search_steps = 8;
+  bool operator==(const NewtonSettings&) const = default;
 };
 
 struct NewtonReport {

@@ -23,8 +23,12 @@ struct Perturbation {
 
 namespace detail {
 
+// Other values to try for a number that is now `v` (never `v` itself).
 inline std::vector<double> candidates(double v) {
-  return {v * 1.25 + 0.125, v * 0.75 - 0.125, v + 1, v - 1, v * 0.5, v / 3 + 1e-3, 1e-3, 0.5, 2.0};
+  std::vector<double> out;
+  for (double c : {v * 1.25 + 0.125, v * 0.75 - 0.125, v + 1, v - 1, v * 0.5, v / 3 + 1e-3, 1e-3, 0.5, 2.0})
+    if (c != v) out.push_back(c);
+  return out;
 }
 
 // Tries values until the whole config is still valid (ranges and rules): a perturbation that the
@@ -77,7 +81,9 @@ inline void perturb_field(const pb::Message& root, const std::string& root_path,
         return try_values(all, root_path, candidates(r.GetDouble(m, &f)), [&](double x) { r.SetDouble(&m, &f, x); });
       case FD::CPPTYPE_UINT32: {
         const double v = r.GetUInt32(m, &f);
-        std::vector<double> c{v + 1, v * 2, v > 1 ? v - 1 : 2, 20, 80};  // 20, 80: unit-sphere rule sizes
+        std::vector<double> c;
+        for (double x : {v + 1, v * 2, v > 1 ? v - 1 : 2, 20.0, 80.0})  // 20, 80: unit-sphere rule sizes
+          if (x != v) c.push_back(x);
         return try_values(all, root_path, c, [&](double x) { r.SetUInt32(&m, &f, static_cast<std::uint32_t>(x)); });
       }
       case FD::CPPTYPE_BOOL:
