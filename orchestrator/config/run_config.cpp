@@ -229,7 +229,6 @@ class Reader {
                   const pb::FieldDescriptor* f) {
     const pb::Reflection* r = message->GetReflection();
     written_[path] = node;
-    const Range range{};
     if (f->is_repeated()) {
       if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_DOUBLE) {
         fail(path, node, "cannot be set from a config");
@@ -243,14 +242,14 @@ class Reader {
     }
     switch (f->cpp_type()) {
       case pb::FieldDescriptor::CPPTYPE_DOUBLE:
-        if (auto v = number(node, path, range)) r->SetDouble(message, f, *v);
+        if (auto v = number(node, path)) r->SetDouble(message, f, *v);
         break;
       case pb::FieldDescriptor::CPPTYPE_UINT32:
-        if (auto v = integer(node, path, range, std::numeric_limits<std::uint32_t>::max()))
+        if (auto v = integer(node, path, {}, std::numeric_limits<std::uint32_t>::max()))
           r->SetUInt32(message, f, static_cast<std::uint32_t>(*v));
         break;
       case pb::FieldDescriptor::CPPTYPE_UINT64:
-        if (auto v = integer(node, path, range, std::numeric_limits<std::uint64_t>::max()))
+        if (auto v = integer(node, path, {}, std::numeric_limits<std::uint64_t>::max()))
           r->SetUInt64(message, f, *v);
         break;
       case pb::FieldDescriptor::CPPTYPE_BOOL:

@@ -42,9 +42,6 @@ inline bool try_values(pb::Message& root, const std::string& root_path, const st
   return false;
 }
 
-inline void leaves(const pb::Message& root, const std::string& root_path, std::vector<int>& trail,
-                   const pb::Descriptor& type, const std::string& path, std::vector<Perturbation>& out);
-
 // The message at `trail` (field indices from the root) inside `m`.
 inline pb::Message& at(pb::Message& m, const std::vector<int>& trail) {
   pb::Message* cur = &m;
