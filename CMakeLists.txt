@@ -11,6 +11,13 @@ option(ANGIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ANGIO_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(ANGIO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
+# Rebuilds of several checkouts (worktrees, CI retries) share one compiler cache when ccache is
+# installed; it changes no output, only how often the compiler runs.
+find_program(ANGIO_CCACHE ccache)
+if(ANGIO_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${ANGIO_CCACHE})
+endif()
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
