@@ -50,6 +50,8 @@ def parse_arguments(argv):
                         help="seconds before the time limit at which Slurm sends SIGTERM (checkpoint), default 120")
     parser.add_argument("--restart-times", type=int, default=3,
                         help="resubmissions of a run that stopped early (time limit, node failure), default 3")
+    parser.add_argument("--seeds", type=lambda text: [int(s) for s in text.split(",")], metavar="S1,S2,...",
+                        help="run these seeds instead of the study's (a quick first look: --seeds 1)")
     parser.add_argument("--dry-run", action="store_true", help="check every case, print the commands, run nothing")
     parser.add_argument("--report", action="store_true", help="write the tables from the runs there are, run nothing")
     parser.add_argument("--rerun-stale", action="store_true", help="rerun runs made by another build")
@@ -132,6 +134,8 @@ def main(argv):
     args = parse_arguments(argv)
     try:
         study = load_study(args.study)
+        if args.seeds:
+            study["seeds"] = args.seeds
         out = os.path.abspath(args.out or os.path.join("runs", "studies", study["name"]))
         angio_run = os.path.abspath(args.angio_run)
         if not os.access(angio_run, os.X_OK):

@@ -1,7 +1,21 @@
-# The Python tools, run against the fake services (Debian's python3 with python3-yaml and
-# python3-matplotlib: PATH's python3 may be another one).
-add_test(NAME StudyDriver.TablesResumesAndReportsFailures
+# The Python tools, run by Debian's python3 (with python3-yaml, python3-matplotlib and Debian's
+# snakemake: PATH's python3 may be another one).
+add_test(NAME StudyDriver
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study_test.py
           study=${PROJECT_SOURCE_DIR}/tools/study.py angio_run=$<TARGET_FILE:angio-run>
           fake=$<TARGET_FILE:angio_fake_service> configs=${PROJECT_SOURCE_DIR}/configs)
-set_tests_properties(StudyDriver.TablesResumesAndReportsFailures PROPERTIES LABELS e2e TIMEOUT 300)
+set_tests_properties(StudyDriver PROPERTIES LABELS e2e TIMEOUT 600)
+
+# The real services: a 2-case × 2-seed study of configs/small.yaml, locally with two workers, and
+# through a single-node Slurm cluster the test starts on loopback (label slurm: skipped with the
+# reason where Slurm cannot start; tools/slurm_test.sh installs slurm-wlm and munge and runs it).
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  set(study_small ${CMAKE_CURRENT_SOURCE_DIR}/study_cluster_test.py
+      study=${PROJECT_SOURCE_DIR}/tools/study.py angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs)
+  add_test(NAME StudySmall.LocalTwoWorkers COMMAND /usr/bin/python3 ${study_small} StudySmall.test_local_two_workers)
+  set_tests_properties(StudySmall.LocalTwoWorkers PROPERTIES LABELS e2e TIMEOUT 600)
+  add_test(NAME StudySmall.SlurmRequeueResumes
+           COMMAND /usr/bin/python3 ${study_small} StudySmall.test_slurm_requeue_resumes_and_the_table_equals_the_local_one)
+  set_tests_properties(StudySmall.SlurmRequeueResumes PROPERTIES LABELS slurm TIMEOUT 900
+                       SKIP_REGULAR_EXPRESSION "skipped 'Slurm cannot start")
+endif()

@@ -48,6 +48,7 @@ class SlurmCluster:
         self.kill_wait = kill_wait
         self.dir = None
         self.children = []
+        self.logs = []
 
     def __enter__(self):
         if os.geteuid() != 0:
@@ -85,7 +86,7 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket={self.munge_socket}
+AuthInfo=socket={self.munge_socket},cred_expire=10
 StateSaveLocation={self.path("ctld")}
 SlurmdSpoolDir={self.path("spool")}
 SlurmctldPidFile={self.path("slurmctld.pid")}
@@ -140,6 +141,7 @@ PartitionName=debug Nodes={self.host} Default=YES MaxTime=INFINITE State=UP
 
     def _daemon(self, command, env, name):
         out = open(self.path(f"{name}.out"), "w")
+        self.logs.append(out)
         self.children.append((subprocess.Popen(command, env=env, stdout=out, stderr=subprocess.STDOUT,
                                                start_new_session=True), name))
 
@@ -161,6 +163,8 @@ PartitionName=debug Nodes={self.host} Default=YES MaxTime=INFINITE State=UP
                 except subprocess.TimeoutExpired:
                     child.kill()
                     child.wait()
+        for log in self.logs:
+            log.close()
         pid = self.path("munged.pid") if self.dir else None
         if pid and os.path.exists(pid):
             try:

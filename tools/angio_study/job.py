@@ -199,7 +199,7 @@ def job(plan_file, done_file):
         action = "new"
 
     record = load_json(record_path(plan)) or {}
-    if action == "new" or record.get("key") != plan["key"]:
+    if record.get("key") != plan["key"]:
         record = {"key": plan["key"], "build": plan["build"], "config": plan["config"], "attempts": []}
     record["invocation"] = invocation
     if action == "reuse":
@@ -208,7 +208,8 @@ def job(plan_file, done_file):
         return finish(plan, done_file, "reused")
 
     command = plan["command"] if action == "new" else [plan["angio_run"], "--resume", decision.disk.where, *PROGRESS]
-    attempt = {"mode": "fresh" if action == "new" else "resume", "from": decision.disk.checkpoints[-1:] or None,
+    attempt = {"mode": "fresh" if action == "new" else "resume",
+               "from": decision.disk.checkpoints[-1] if action == "resume" else None,
                "host": socket.gethostname(), "slurm_job": os.environ.get("SLURM_JOB_ID"),
                "slurm_restarts": os.environ.get("SLURM_RESTART_COUNT"),
                "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}

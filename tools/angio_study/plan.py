@@ -125,16 +125,11 @@ def make_plan(study, out, angio_run):
     base_command = angio_run_command(angio_run, study["base"], study["common"], study["seeds"][0],
                                      os.path.join(out, "runs", "base-check"))
     cases, reference = expand_cases(study, resolve(base_command, "the base config with the study's set"))
-    resources = dict(study["resources"])
-    interval = resources.pop("checkpoint_interval", None)
     plans = []
     for case in cases:
-        sets = dict(case["set"])
-        if interval is not None and "run.checkpoint_interval" not in sets:
-            sets["run.checkpoint_interval"] = interval
         for seed in study["seeds"]:
             run_dir = os.path.join(out, "runs", case["name"], f"seed{seed}")
-            command = angio_run_command(angio_run, study["base"], sets, seed, run_dir)
+            command = angio_run_command(angio_run, study["base"], case["set"], seed, run_dir)
             resolved = resolve(command, f"case {case['name']} seed {seed}")
             config = identity(resolved)
             build, unhashed = build_id(resolved, angio_run, study["base"])

@@ -15,7 +15,7 @@ case. Cases come from a design, from an explicit list, or both:
     - {name: coarse, set: {domain.divisions: [14, 4, 2]}}
   reference: baseline               # the case Δ and sensitivities are against
   keep: all | compress | summary    # bulk outputs of a finished run (trace.pb, frames)
-  resources: {runtime: 60, mem_mb: 2000, threads: 1, checkpoint_interval: 5}
+  resources: {runtime: 60, mem_mb: 2000, threads: 1}   # per run job: minutes, MB, cores
 
 one_at_a_time needs each parameter's base value, which only the resolved base config knows, so
 it is expanded in two steps: `load_study` checks the syntax, `expand_cases` (given the resolved
@@ -32,7 +32,7 @@ CASE_KEYS = {"name", "set"}
 DESIGN_KEYS = {"one_at_a_time", "factorial"}
 OAT_KEYS = {"vary", "fractions", "metrics"}
 KEEP_CHOICES = ("all", "compress", "summary")
-RESOURCE_KEYS = {"runtime": int, "mem_mb": int, "threads": int, "checkpoint_interval": int}
+RESOURCE_KEYS = {"runtime", "mem_mb", "threads"}   # what each run job asks of the scheduler
 BASELINE = "baseline"
 
 
@@ -184,7 +184,7 @@ def load_study(path):
             raise located(top["keep"], path, f"keep must be one of {', '.join(KEEP_CHOICES)}")
         study["keep"] = keep
     if "resources" in top:
-        for key, node in mapping(top["resources"], path, "resources", set(RESOURCE_KEYS)).items():
+        for key, node in mapping(top["resources"], path, "resources", RESOURCE_KEYS).items():
             value = plain(node)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
                 raise located(node, path, f"resources: {key} must be an integer >= 0")
@@ -234,8 +234,9 @@ def expand_cases(study, resolved_base):
             if not isinstance(base_value, (int, float)) or isinstance(base_value, bool):
                 raise located(design["node"], path, f"one_at_a_time: {key} = {base_value!r} is not a number")
             for f in design["fractions"]:
-                value = base_value * (1 + f)
-                if isinstance(base_value, int) and float(value).is_integer():
+                # 12 significant digits: 4.65e-12 in the config, not 4.6500000000000006e-12.
+                value = float(f"{base_value * (1 + f):.12g}")
+                if isinstance(base_value, int) and value.is_integer():
                     value = int(value)
                 cases.append({"name": f"{label}{percent_label(f)}", "set": {**study["common"], key: value},
                               "meta": {"design": "one_at_a_time", "parameter": label, "key": key,
