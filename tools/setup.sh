@@ -12,6 +12,7 @@ packages=(
   libsuitesparse-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy python3-yaml ccache
+  snakemake  # runs studies (tools/study.py); the default test suite runs studies
 )
 
 missing=()

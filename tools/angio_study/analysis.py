@@ -310,12 +310,12 @@ def plot_sensitivity(study, out, sens, oat_metrics):
     ax.set_title("% change of the metric / % change of the parameter", fontsize=9)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(axis="y", alpha=0.3)
-    for p in parameters:
+    for i, p in enumerate(parameters):
         for m, style in zip(oat_metrics, ("-o", "--s", ":^")):
             points = sorted([(0.0, 0.0)] + [(s["fraction"] * 100, s["sensitivity"] * s["fraction"] * 100) for s in sens
                                             if s["parameter"] == p and s["metric"] == m and s["sensitivity"] is not None])
             if len(points) > 1:
-                ax2.plot([x for x, _ in points], [y for _, y in points], style, markersize=3,
+                ax2.plot([x for x, _ in points], [y for _, y in points], style, markersize=3, color=f"C{i % 10}",
                          label=f"{p} ({m.split('.')[-1]})" if m == oat_metrics[0] else None)
     ax2.set_xlabel("change of the parameter (%)")
     ax2.set_ylabel(f"change of {oat_metrics[0].split('.')[-1]} (%), others dashed")

@@ -102,7 +102,7 @@ def supports_resume(angio_run, cache={}):
     return cache[angio_run]
 
 
-def remove_run(plan, disk):
+def remove_run(plan):
     for path in (plan["run_dir"], plan["run_dir"] + ".partial"):
         if os.path.isdir(path):
             shutil.rmtree(path)
@@ -173,31 +173,62 @@ def run_angio(command, log):
             signal.signal(s, handler)
 
 
-def job(plan_file, done_file):
-    """Snakemake's rule `run`: exit 0 with done_file written when the run is complete."""
-    with open(plan_file) as f:
-        plan = json.load(f)
-    invocation = os.environ.get(INVOCATION_ENV, "")
-    decision = decide(plan, invocation)
+NO_VALID_CHECKPOINT = 4  # angio-run --resume: every checkpoint failed its checks (docs/orchestrator.md)
+
+
+def settle(plan, decision):
+    """What this job does about the run: 'reuse', 'resume' or 'new' (after clearing what is on disk
+    when it is not this run), or an exit status when it must not touch the run."""
     action = decision.action
     if action == "stale-config":
         say(plan, f"rerun: {decision.reason}")
-        remove_run(plan, decision.disk)
-        action = "new"
     elif action in RERUN_OPTION:
         env, option = RERUN_OPTION[action]
         if os.environ.get(env) != "1":
             say(plan, f"stop: {decision.reason} (study.py {option} reruns it)")
             return 2
         say(plan, f"rerun: {decision.reason}")
-        remove_run(plan, decision.disk)
-        action = "new"
     elif action == "resume" and not (decision.disk.checkpoints and supports_resume(plan["angio_run"])):
         why = "no checkpoint" if not decision.disk.checkpoints else "this angio-run has no --resume"
         say(plan, f"{decision.disk.status}: starting over ({why})")
-        remove_run(plan, decision.disk)
-        action = "new"
+    else:
+        return action
+    remove_run(plan)
+    return "new"
 
+
+def attempt(plan, record, action, disk, invocation):
+    """One angio-run (fresh or --resume), recorded before it starts and after it ends."""
+    command = plan["command"] if action == "new" else [plan["angio_run"], "--resume", disk.where, *PROGRESS]
+    entry = {"mode": "fresh" if action == "new" else "resume",
+             "from": disk.checkpoints[-1] if action == "resume" else None,
+             "host": socket.gethostname(), "slurm_job": os.environ.get("SLURM_JOB_ID"),
+             "slurm_restarts": os.environ.get("SLURM_RESTART_COUNT"),
+             "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    record["attempts"].append(entry)
+    write_record(plan, record)
+    say(plan, "running" if action == "new" else f"resuming {disk.status} run from {entry['from']}")
+    os.makedirs(os.path.dirname(plan["run_dir"]), exist_ok=True)
+    started, cpu = time.monotonic(), resource.getrusage(resource.RUSAGE_CHILDREN)
+    code, received = run_angio(command, log_path(plan))
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    after = decide(plan, invocation).disk
+    entry.update({"exit": code, "status": after.status, "wall_s": round(time.monotonic() - started, 3),
+                  "cpu_s": round(used.ru_utime + used.ru_stime - cpu.ru_utime - cpu.ru_stime, 3),
+                  "signals": [signal.Signals(s).name for s in received]})
+    write_record(plan, record)
+    return code, after
+
+
+def job(plan_file, done_file):
+    """Snakemake's rule `run`: exit 0 with done_file written when the run is complete."""
+    with open(plan_file) as f:
+        plan = json.load(f)
+    invocation = os.environ.get(INVOCATION_ENV, "")
+    decision = decide(plan, invocation)
+    action = settle(plan, decision)
+    if isinstance(action, int):
+        return action
     record = load_json(record_path(plan)) or {}
     if record.get("key") != plan["key"]:
         record = {"key": plan["key"], "build": plan["build"], "config": plan["config"], "attempts": []}
@@ -206,29 +237,15 @@ def job(plan_file, done_file):
         record["bulk"] = record.get("bulk", []) + shrink(plan["run_dir"], plan["keep"])
         write_record(plan, record)
         return finish(plan, done_file, "reused")
-
-    command = plan["command"] if action == "new" else [plan["angio_run"], "--resume", decision.disk.where, *PROGRESS]
-    attempt = {"mode": "fresh" if action == "new" else "resume",
-               "from": decision.disk.checkpoints[-1] if action == "resume" else None,
-               "host": socket.gethostname(), "slurm_job": os.environ.get("SLURM_JOB_ID"),
-               "slurm_restarts": os.environ.get("SLURM_RESTART_COUNT"),
-               "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-    record["attempts"].append(attempt)
-    write_record(plan, record)
-    say(plan, "running" if action == "new" else f"resuming {decision.reason.split(': ', 1)[-1]}")
-    os.makedirs(os.path.dirname(plan["run_dir"]), exist_ok=True)
-    started, cpu = time.monotonic(), resource.getrusage(resource.RUSAGE_CHILDREN)
-    code, received = run_angio(command, log_path(plan))
-    used = resource.getrusage(resource.RUSAGE_CHILDREN)
-    disk = decide(plan, invocation).disk
-    attempt.update({"exit": code, "status": disk.status, "wall_s": round(time.monotonic() - started, 3),
-                    "cpu_s": round(used.ru_utime + used.ru_stime - cpu.ru_utime - cpu.ru_stime, 3),
-                    "signals": [signal.Signals(s).name for s in received]})
+    code, disk = attempt(plan, record, action, decision.disk, invocation)
+    if action == "resume" and code == NO_VALID_CHECKPOINT:
+        say(plan, "no valid checkpoint: starting over")
+        remove_run(plan)
+        code, disk = attempt(plan, record, "new", OnDisk(plan["run_dir"]), invocation)
     if disk.status == "completed":
         record["bulk"] = shrink(plan["run_dir"], plan["keep"])
         write_record(plan, record)
-        return finish(plan, done_file, f"completed in {attempt['wall_s']:.0f} s")
-    write_record(plan, record)
+        return finish(plan, done_file, f"completed in {record['attempts'][-1]['wall_s']:.0f} s")
     reason = (disk.summary or {}).get("reason", "")
     say(plan, f"{disk.status} (angio-run exit {code}{', ' + reason if reason else ''}; log {log_path(plan)})"
         + (f"; {len(disk.checkpoints)} checkpoint(s): a retry resumes" if disk.checkpoints else ""))
