@@ -163,9 +163,16 @@ def main(argv):
                                   job.RERUN_FAILED_ENV: str(int(args.rerun_failed))})
         env.setdefault("USER", getpass.getuser())  # Snakemake's Slurm executor reads it
         started = time.monotonic()
-        engine = subprocess.run(snakemake_command(out, args), cwd=out, env=env).returncode
-        lock.close()
-        print(f"study: Snakemake exit {engine} after {time.monotonic() - started:.0f} s", flush=True)
+        engine = subprocess.Popen(snakemake_command(out, args), cwd=out, env=env)
+        try:
+            engine.wait()
+        except KeyboardInterrupt:  # Snakemake and angio-run got the Ctrl-C too: let them stop in order
+            engine.wait()
+            print("study: interrupted; runs cut short resume at the next call", file=sys.stderr)
+            return 130
+        finally:
+            lock.close()
+        print(f"study: Snakemake exit {engine.returncode} after {time.monotonic() - started:.0f} s", flush=True)
         return report(study, out, cases, reference, plans)
     except StudyError as e:
         print(f"study: {e}", file=sys.stderr)

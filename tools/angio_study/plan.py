@@ -57,9 +57,15 @@ def resolve(command, what):
 
 
 def identity(resolved):
-    """The part of a resolved config that makes the run what it is (all of it but its location)."""
+    """The part of a resolved config that makes the run what it is: all of it but its location, and
+    with each spawned program by name (the build id holds the program's bytes, so a build folder
+    moved elsewhere is the same build, and another program of the same name is another build)."""
     config = json.loads(json.dumps(resolved))
     config.get("run", {}).pop("output_dir", None)
+    for service in ("growth", "mechanics"):
+        command = ((config.get(service) or {}).get("launch") or {}).get("command")
+        if command:
+            command[0] = os.path.basename(command[0])
     return config
 
 
