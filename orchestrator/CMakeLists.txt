@@ -19,9 +19,10 @@ add_library(angio_orchestrator
   observers/run_record.cpp
   session/init_messages.cpp
   session/services.cpp
+  session/run_resumption.cpp
   session/session.cpp)
 target_include_directories(angio_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::geometry angio::model yaml-cpp
+target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::checkpoint angio::geometry angio::model yaml-cpp
                       nlohmann_json::nlohmann_json)
 add_library(angio::orchestrator ALIAS angio_orchestrator)
 

@@ -44,6 +44,14 @@ void open(const std::string& bytes, const Format& format, google::protobuf::Mess
   if (!state.ParseFromString(blob.payload())) refuse("the payload is not a " + format.name() + " state");
 }
 
+std::string check_sealed(const std::string& bytes, std::string_view kind) {
+  v1::CheckpointBlob blob;
+  if (!blob.ParseFromString(bytes)) refuse("not a checkpoint (truncated or corrupt bytes)");
+  if (blob.kind() != kind) refuse("a '" + blob.kind() + "' state where '" + std::string(kind) + "' was expected");
+  if (fnv1a64(blob.payload()) != blob.checksum()) refuse("checksum mismatch: the state is corrupt");
+  return Format{kind, blob.format_version()}.name();
+}
+
 void require_finite(const google::protobuf::RepeatedField<double>& values, std::string_view field) {
   for (int i = 0; i < values.size(); ++i)
     if (!std::isfinite(values.Get(i))) refuse(std::string(field) + "[" + std::to_string(i) + "] is not finite");

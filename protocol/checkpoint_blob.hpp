@@ -28,6 +28,11 @@ std::string seal(const google::protobuf::MessageLite& state, const Format& forma
 // Throws std::invalid_argument("checkpoint: <reason>"); `state` is unspecified then.
 void open(const std::string& bytes, const Format& format, google::protobuf::MessageLite& state);
 
+// Checks sealed bytes without opening the payload (the orchestrator, which does not know the
+// state messages): a blob of `kind` whose checksum matches. Returns its "kind/version"; throws
+// std::invalid_argument("checkpoint: <reason>") otherwise.
+std::string check_sealed(const std::string& bytes, std::string_view kind);
+
 // Throws std::invalid_argument naming the field and the first non-finite entry.
 void require_finite(const google::protobuf::RepeatedField<double>& values, std::string_view field);
 void require_finite(double value, std::string_view field);

@@ -33,6 +33,11 @@ ServiceClient::~ServiceClient() = default;
 void ServiceClient::set_observer(std::function<void(const WireEvent&)> observer) { impl_->observer = std::move(observer); }
 void ServiceClient::set_wait_hook(std::function<void()> hook) { impl_->wait_hook = std::move(hook); }
 
+void ServiceClient::continue_numbering(std::uint64_t last_request, std::uint64_t last_reply) {
+  impl_->sequence = last_request;
+  impl_->last_remote_sequence = last_reply;
+}
+
 namespace {
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace

@@ -67,6 +67,10 @@ class ServiceClient {
   // Called about every 50 ms while waiting; may throw to abort the wait (e.g. the child died).
   void set_wait_hook(std::function<void()> hook);
 
+  // Resuming a run: the next request is numbered last_request + 1, and replies must come after
+  // last_reply (the service was told the same by Restore.last_sequence).
+  void continue_numbering(std::uint64_t last_request, std::uint64_t last_reply);
+
   // Best-effort Shutdown with a short timeout; never throws.
   bool shutdown(const std::string& reason, double timeout_seconds = 2.0);
 

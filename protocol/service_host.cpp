@@ -105,8 +105,12 @@ class Host {
     if (!reply.has_error() && reply.body_case() != expected_reply(request.body_case()))
       reply = make_error(v1::INTERNAL, "service produced " + body_kind(reply) + " for " + body_kind(request));
     if (!reply.has_error()) advance_session(request, reply);
+    last_reply_was_error_ = reply.has_error();
     const double compute = std::chrono::duration<double>(Clock::now() - started).count();
     send(request, std::move(reply), compute);
+    // A resumed run continues the numbering of the run it resumes (Restore.last_sequence).
+    if (request.has_restore() && request.restore().last_sequence() > 0 && !last_reply_was_error_)
+      sequence_ = request.restore().last_sequence();
     return shutdown;
   }
 
@@ -193,6 +197,7 @@ class Host {
   Session session_;
   Route route_;
   std::uint64_t sequence_ = 0;
+  bool last_reply_was_error_ = false;
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "protocol/trace.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -51,7 +52,24 @@ TraceWriter::TraceWriter(const std::string& path, const v1::TraceHeader& header)
   const std::string bytes = std::string(kTraceMagic, kMagicSize) + delimited(header);
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
     throw std::runtime_error("cannot write trace header to " + path);
+  bytes_ = bytes.size();
   flush();
+}
+
+std::unique_ptr<TraceWriter> TraceWriter::continue_at(const std::string& path, std::uint64_t keep_bytes) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error("cannot continue trace " + path + ": " + ec.message());
+  if (keep_bytes > size)
+    throw std::runtime_error("cannot continue trace " + path + " at byte " + std::to_string(keep_bytes) +
+                             ": it has only " + std::to_string(size));
+  std::filesystem::resize_file(path, keep_bytes, ec);
+  if (ec) throw std::runtime_error("cannot cut trace " + path + ": " + ec.message());
+  std::unique_ptr<TraceWriter> writer(new TraceWriter(path));
+  writer->file_ = std::fopen(path.c_str(), "ab");
+  if (!writer->file_) throw std::runtime_error("cannot append to trace " + path);
+  writer->bytes_ = keep_bytes;
+  return writer;
 }
 
 TraceWriter::~TraceWriter() {
@@ -77,6 +95,7 @@ void TraceWriter::write(const v1::TraceRecord& record) {
   const std::string bytes = delimited(record);
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
     throw std::runtime_error("cannot append to trace " + path_);
+  bytes_ += bytes.size();
   flush();  // a crash must leave every finished record on disk
 }
 
@@ -98,6 +117,7 @@ Trace read_trace(const std::string& path) {
     throw std::runtime_error(path + ": trace header is missing or damaged");
   pos += length;
   trace.bytes_read = pos;
+  trace.header_end = pos;
   while (pos < data.size()) {
     const std::size_t start = pos;
     v1::TraceRecord record;
@@ -111,6 +131,7 @@ Trace read_trace(const std::string& path) {
     }
     pos += length;
     trace.bytes_read = pos;
+    trace.record_ends.push_back(pos);
     trace.records.push_back(std::move(record));
   }
   return trace;

@@ -68,7 +68,13 @@ class CouplingScheme {
  public:
   virtual ~CouplingScheme() = default;
   // Runs every step, 0 through the final one, in the call order above.
-  virtual void run(CoupledServices& services, StepListener& listener) = 0;
+  void run(CoupledServices& services, StepListener& listener) { run_from(services, listener, 0); }
+  // The same from `first_step` on: a resumed run starts at k + 1 after replay() of steps 0 .. k.
+  virtual void run_from(CoupledServices& services, StepListener& listener,
+                        std::uint32_t first_step) = 0;
+  // A step completed before the resume (from the trace): take from its replies what the scheme
+  // carries into the next step, as if it had run it.
+  virtual void replay(const StepResult& result) = 0;
 };
 
 }  // namespace angio::orchestrator

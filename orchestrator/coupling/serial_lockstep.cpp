@@ -1,5 +1,6 @@
 #include "orchestrator/coupling/serial_lockstep.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace angio::orchestrator {
@@ -25,15 +26,26 @@ SerialLockstep::SerialLockstep(std::vector<double> step_times, std::uint32_t sol
   if (solves_per_step_ == 0) throw std::invalid_argument("SerialLockstep: solves_per_step is 0");
 }
 
-void SerialLockstep::run(CoupledServices& services, StepListener& listener) {
-  advance(services, listener, {StepKind::kInitial, 0, 0.0, 0.0});
+void SerialLockstep::run_from(CoupledServices& services, StepListener& listener,
+                              std::uint32_t first_step) {
+  if (first_step == 0) advance(services, listener, {StepKind::kInitial, 0, 0.0, 0.0});
   const auto n_steps = static_cast<std::uint32_t>(times_.size());
-  double t_prev = 0;
-  for (std::uint32_t n = 1; n <= n_steps; ++n) {
-    advance(services, listener, {StepKind::kCoupled, n, t_prev, times_[n - 1]});
-    t_prev = times_[n - 1];
-  }
-  advance(services, listener, {StepKind::kFinal, n_steps + 1, t_prev, t_prev});
+  for (std::uint32_t n = std::max(first_step, 1u); n <= n_steps; ++n)
+    advance(services, listener, {StepKind::kCoupled, n, n == 1 ? 0.0 : times_[n - 2], times_[n - 1]});
+  const double t_end = n_steps == 0 ? 0.0 : times_.back();
+  if (first_step <= n_steps + 1)
+    advance(services, listener, {StepKind::kFinal, n_steps + 1, t_end, t_end});
+}
+
+// What run() keeps of a step is the kinematics of its solves, for the next GrowthStep.
+void SerialLockstep::replay(const StepResult& result) {
+  if (!result.solves.empty()) carry(result.solves);
+}
+
+void SerialLockstep::carry(const std::vector<v1::MechanicsReply>& solves) {
+  kinematics_ = solves.front().kinematics();
+  for (std::size_t i = 1; i < solves.size(); ++i) add_solve(kinematics_, solves[i].kinematics());
+  have_kinematics_ = true;
 }
 
 void SerialLockstep::advance(CoupledServices& services, StepListener& listener,
@@ -70,10 +82,8 @@ std::vector<v1::MechanicsReply> SerialLockstep::solve(CoupledServices& services,
     *request.mutable_phi() = growth.phi();
     *request.mutable_density() = growth.density();
     solves.push_back(services.solve(step.index, i, std::move(request)));
-    if (i == 0) kinematics_ = solves.back().kinematics();
-    else add_solve(kinematics_, solves.back().kinematics());
   }
-  have_kinematics_ = true;
+  carry(solves);
   return solves;
 }
 

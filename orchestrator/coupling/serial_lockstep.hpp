@@ -20,13 +20,15 @@ class SerialLockstep final : public CouplingScheme {
  public:
   // step_times: t_1 .. t_N (days); solves_per_step >= 1 (std::invalid_argument otherwise).
   SerialLockstep(std::vector<double> step_times, std::uint32_t solves_per_step);
-  void run(CoupledServices& services, StepListener& listener) override;
+  void run_from(CoupledServices& services, StepListener& listener, std::uint32_t first_step) override;
+  void replay(const StepResult& result) override;
 
  private:
   void advance(CoupledServices& services, StepListener& listener, const Step& step);
   v1::GrowthStep growth_request(const Step& step, bool include_network) const;
   std::vector<v1::MechanicsReply> solve(CoupledServices& services, const Step& step,
                                         const v1::GrowthReply& growth);
+  void carry(const std::vector<v1::MechanicsReply>& solves);
 
   std::vector<double> times_;
   std::uint32_t solves_per_step_;

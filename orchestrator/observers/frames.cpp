@@ -66,6 +66,22 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   vessel_series_.write();
 }
 
+void FrameWriter::keep_frames(const std::vector<double>& times) {
+  for (std::size_t index = 0; index < times.size(); ++index) {
+    mesh_series_.add(times[index], "frames/" + frame_name("mesh", index, "vtu"));
+    vessel_series_.add(times[index], "frames/" + frame_name("vessels", index, "vtp"));
+  }
+  // What the interrupted run wrote after the checkpoint is not part of this run.
+  std::error_code ec;
+  for (std::size_t index = times.size();; ++index) {
+    const bool mesh = std::filesystem::remove(dir_ + "/frames/" + frame_name("mesh", index, "vtu"), ec);
+    const bool vessels = std::filesystem::remove(dir_ + "/frames/" + frame_name("vessels", index, "vtp"), ec);
+    if (!mesh && !vessels) break;
+  }
+  mesh_series_.write();
+  vessel_series_.write();
+}
+
 FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh,
                              std::uint32_t output_interval, std::uint32_t steps)
     : writer_(std::move(run_dir), mesh), output_interval_(output_interval), steps_(steps) {}
@@ -73,6 +89,21 @@ FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh,
 bool FrameObserver::needs_network(const Step& step) const {
   if (step.kind != StepKind::kCoupled) return true;
   return step.index < steps_ && step.index % output_interval_ == 0;
+}
+
+// The frames of steps 0 .. k are those needs_network() chose then: the same rule, replayed.
+void FrameObserver::run_resumed(const RunStart& start, std::uint32_t checkpoint_step) {
+  std::vector<double> times;
+  for (std::uint32_t n = 0; n <= checkpoint_step; ++n) {
+    const Step step{n == 0 ? StepKind::kInitial : StepKind::kCoupled, n, 0.0,
+                    n == 0 ? 0.0 : start.step_times.at(n - 1)};
+    if (needs_network(step)) times.push_back(step.time_end);
+  }
+  writer_.keep_frames(times);
+}
+
+void FrameObserver::step_replayed(const StepResult& result) {
+  if (!result.solves.empty()) latest_solve_ = result.solves.back();
 }
 
 void FrameObserver::step_completed(const StepResult& result, const StepTimings&) {

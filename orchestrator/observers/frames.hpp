@@ -24,6 +24,9 @@ class FrameWriter {
   // Writes frame `index` at `time` and rewrites mesh.pvd / vessels.pvd.
   void write(double time, const v1::GrowthReply& growth, const v1::MechanicsReply& mechanics);
   std::size_t frames() const { return mesh_series_.size(); }
+  // A resumed run: counts the frames 0 .. count-1 already on disk into the series (not rewritten),
+  // deletes any later frame files, and rewrites mesh.pvd / vessels.pvd.
+  void keep_frames(const std::vector<double>& times);
 
  private:
   std::string dir_;
@@ -43,6 +46,8 @@ class FrameObserver final : public RunObserver {
   FrameObserver(std::string run_dir, const geometry::HexMesh& mesh, std::uint32_t output_interval,
                 std::uint32_t steps);
   bool needs_network(const Step& step) const override;
+  void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
+  void step_replayed(const StepResult& result) override;
   void step_completed(const StepResult& result, const StepTimings&) override;
   std::size_t frames() const { return writer_.frames(); }
 

@@ -16,6 +16,16 @@ void ProgressObserver::run_started(const RunStart& start) {
   progress_.note(intro);
 }
 
+void ProgressObserver::run_resumed(const RunStart& start, std::uint32_t checkpoint_step) {
+  steps_ = static_cast<std::uint32_t>(start.step_times.size());
+  final_dir_ = start.final_dir;
+  paced_from_ = checkpoint_step;
+  paced_since_ = std::chrono::steady_clock::now();
+  progress_.event({{"event", "resumed"}, {"step", checkpoint_step}, {"run_dir", start.run_dir}});
+  progress_.note("run " + start.run_id + ": resuming " + start.run_dir + " after step " +
+                 std::to_string(checkpoint_step) + " of " + std::to_string(steps_));
+}
+
 void ProgressObserver::service_started(const ServiceStart& service) {
   nlohmann::json info{{"event", "started"}, {"service", service.service}};
   if (service.pid) info["pid"] = *service.pid;
@@ -25,15 +35,15 @@ void ProgressObserver::service_started(const ServiceStart& service) {
 
 void ProgressObserver::step_completed(const StepResult& result, const StepTimings& timings) {
   if (result.step.kind == StepKind::kFinal) return;
-  if (result.step.index == 0) step0_done_ = std::chrono::steady_clock::now();
+  if (result.step.index == 0) paced_since_ = std::chrono::steady_clock::now();
   progress_.step(step_stats(result, timings), steps_, eta_seconds(result.step.index));
 }
 
 double ProgressObserver::eta_seconds(std::uint32_t step) const {
-  if (step == 0) return -1;
-  const double since_step0 =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - step0_done_).count();
-  return since_step0 / step * (steps_ - step);
+  if (step <= paced_from_) return -1;
+  const double since =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - paced_since_).count();
+  return since / (step - paced_from_) * (steps_ - step);
 }
 
 void ProgressObserver::run_finished(const RunOutcome& outcome) {

@@ -14,18 +14,21 @@ class ProgressObserver final : public RunObserver {
  public:
   explicit ProgressObserver(ProgressMode mode) : progress_(mode) {}
   void run_started(const RunStart& start) override;
+  void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
   void service_started(const ServiceStart& service) override;
   void step_completed(const StepResult& result, const StepTimings& timings) override;
   void run_finished(const RunOutcome& outcome) override;
 
  private:
-  // The remaining steps at the pace since step 0; < 0 (unknown) before step 1.
+  // The remaining steps at the pace since step 0 (since the resume); < 0 (unknown) before the
+  // first step timed.
   double eta_seconds(std::uint32_t step) const;
 
   Progress progress_;
   std::uint32_t steps_ = 0;  // N
   std::string final_dir_;
-  std::chrono::steady_clock::time_point step0_done_;
+  std::uint32_t paced_from_ = 0;  // 0, or the checkpoint step of a resumed run
+  std::chrono::steady_clock::time_point paced_since_;
 };
 
 }  // namespace angio::orchestrator

@@ -11,6 +11,15 @@
 //     step_completed                 the step's replies and timings
 //   run_finished                     always, after the services were stopped and the trace flushed
 //
+// A resumed run (angio-run --resume, session/run_resumption.*) hears instead of run_started:
+//
+//   run_resumed                      the run directory is reopened at the checkpoint step k
+//   step_replayed    × (k + 1)       steps 0 .. k as the trace recorded them (nothing is sent)
+//
+// and then service_started/ready and the steps k+1 .. N+1 as any run. run_resumed drops what the
+// interrupted run wrote after step k (and keeps what it wrote up to k); step_replayed rebuilds
+// the observer's running state (totals, the latest solve) and writes nothing.
+//
 // A failed or interrupted run skips what did not happen and still gets run_finished. An observer
 // that throws between run_started and run_finished (an output it cannot write) fails the run as
 // the orchestrator's own failure, unless it is a RunFailure from a service it called (the
@@ -78,6 +87,9 @@ class RunObserver {
  public:
   virtual ~RunObserver() = default;
   virtual void run_started(const RunStart&) {}
+  // `checkpoint_step`: k, the last step whose outputs are kept.
+  virtual void run_resumed(const RunStart&, std::uint32_t /*checkpoint_step*/) {}
+  virtual void step_replayed(const StepResult&) {}
   virtual void service_started(const ServiceStart&) {}
   virtual void service_ready(const ServiceReady&) {}
   // True when this observer needs the step's network and fields (they are large: ask only then).

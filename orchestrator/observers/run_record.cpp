@@ -42,7 +42,12 @@ void RunRecordObserver::service_ready(const ServiceReady& service) {
                                 {"endpoint", service.endpoint}};
 }
 
-void RunRecordObserver::step_completed(const StepResult& result, const StepTimings&) {
+void RunRecordObserver::run_resumed(const RunStart& start, std::uint32_t) {
+  run_id_ = start.run_id;
+  step_times_ = start.step_times;
+}
+
+void RunRecordObserver::count(const StepResult& result) {
   for (const auto& solve : result.solves) newton_total_ += solve.report().newton_iterations();
   if (!result.solves.empty()) last_contraction_ = result.solves.back().contraction();
 }

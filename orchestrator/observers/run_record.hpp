@@ -20,12 +20,16 @@ class RunRecordObserver final : public RunObserver {
   RunRecordObserver(RunDirectory& run_dir, const RunConfig& config, const FrameObserver& frames)
       : run_dir_(run_dir), config_(config), frames_(frames) {}
   void run_started(const RunStart& start) override;
+  // config.yaml stays as the interrupted run wrote it (the resumption checked it is unchanged).
+  void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
+  void step_replayed(const StepResult& result) override { count(result); }
   void service_ready(const ServiceReady& service) override;
-  void step_completed(const StepResult& result, const StepTimings&) override;
+  void step_completed(const StepResult& result, const StepTimings&) override { count(result); }
   void run_finished(const RunOutcome& outcome) override;
 
  private:
   nlohmann::json summary(const RunOutcome& outcome) const;
+  void count(const StepResult& result);
 
   RunDirectory& run_dir_;
   const RunConfig& config_;

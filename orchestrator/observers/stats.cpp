@@ -31,7 +31,7 @@ StepStats step_stats(const StepResult& result, const StepTimings& timings) {
 
 void StatsObserver::step_completed(const StepResult& result, const StepTimings& timings) {
   if (result.step.kind == StepKind::kFinal) return;
-  table_.add(step_stats(result, timings));
+  table_->add(step_stats(result, timings));
 }
 
 }  // namespace angio::orchestrator

@@ -24,6 +24,22 @@ RunDirectory RunDirectory::create(const std::string& final_path) {
   return RunDirectory(final_path, partial);
 }
 
+RunDirectory RunDirectory::reopen(const std::string& final_path) {
+  const std::string partial = final_path + ".partial";
+  std::error_code ec;
+  if (fs::exists(final_path, ec) && fs::exists(partial, ec))
+    throw std::runtime_error(final_path + " and " + partial + " both exist: which one to resume is "
+                             "not clear (remove the one that is not this run)");
+  if (fs::exists(final_path, ec)) {
+    fs::rename(final_path, partial, ec);
+    if (ec) throw std::runtime_error("cannot rename " + final_path + " to " + partial + ": " + ec.message());
+  } else if (!fs::is_directory(partial, ec)) {
+    throw std::runtime_error(final_path + ": no such run directory (nor " + partial + ")");
+  }
+  for (const char* ending : {"summary.json", "FAILED", "INTERRUPTED"}) fs::remove(fs::path(partial) / ending, ec);
+  return RunDirectory(final_path, partial);
+}
+
 void RunDirectory::write_text(const std::string& name, const std::string& text) const {
   std::ofstream out(file(name), std::ios::binary);
   out << text;
@@ -55,6 +71,29 @@ StatsTable::StatsTable(const std::string& path) : out_(path) {
   if (!out_) throw std::runtime_error(path + ": cannot write");
   out_ << header() << "\n";
   out_.flush();
+}
+
+StatsTable StatsTable::continue_after(const std::string& path, std::uint32_t last_step) {
+  std::string kept;
+  {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot read");
+    std::string line;
+    if (!std::getline(in, line) || line != header())
+      throw std::runtime_error(path + ": not a stats table of this build (header differs)");
+    kept = line + "\n";
+    // Rows are in step order; a row cut off by a kill has no newline and is dropped with the rest.
+    while (std::getline(in, line) && !in.eof()) {
+      if (std::stoul(line.substr(0, line.find(','))) > last_step) break;
+      kept += line + "\n";
+    }
+  }
+  StatsTable table;
+  table.out_.open(path, std::ios::binary | std::ios::trunc);
+  table.out_ << kept;
+  table.out_.flush();
+  if (!table.out_) throw std::runtime_error(path + ": cannot write");
+  return table;
 }
 
 void StatsTable::add(const StepStats& r) {

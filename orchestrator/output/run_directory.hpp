@@ -18,6 +18,10 @@ namespace angio::orchestrator {
 class RunDirectory {
  public:
   static RunDirectory create(const std::string& final_path);
+  // A resumed run: the directory of an unfinished run, found as DIR (finished "interrupted" or
+  // "failed") or as DIR.partial (killed). It is DIR.partial again while the run goes on; the
+  // ending it had (summary.json, FAILED, INTERRUPTED) is removed.
+  static RunDirectory reopen(const std::string& final_path);
 
   const std::string& path() const { return partial_; }  // where files go while running
   const std::string& final_path() const { return final_; }
@@ -57,10 +61,13 @@ struct StepStats {
 class StatsTable {
  public:
   explicit StatsTable(const std::string& path);
+  // A resumed run's table: keeps the header and the rows of steps 0 .. last_step, appends after.
+  static StatsTable continue_after(const std::string& path, std::uint32_t last_step);
   void add(const StepStats& row);
   static const char* header();
 
  private:
+  StatsTable() = default;
   std::ofstream out_;
 };
 

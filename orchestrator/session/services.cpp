@@ -64,15 +64,37 @@ const Services::Member& Services::member_named(const std::string& name) const {
   return name == growth_.link->name() ? growth_ : mechanics_;
 }
 
-void Services::open_trace(const std::string& path, const std::string& run_id) {
+namespace {
+
+v1::TraceHeader trace_header(const RunConfig& config, const std::string& run_id) {
   v1::TraceHeader header;
   header.set_protocol_version(protocol::kProtocolVersion);
-  header.set_config_yaml(resolved_yaml(config_));
+  header.set_config_yaml(resolved_yaml(config));
   header.set_build_id(protocol::build_id());
-  header.set_seed(config_.run.seed);
+  header.set_seed(config.run.seed);
   header.set_run_id(run_id);
   header.set_created_unix(protocol::unix_now());
-  trace_ = std::make_unique<protocol::TraceWriter>(path, header);
+  return header;
+}
+
+}  // namespace
+
+void Services::open_trace(const std::string& path, const std::string& run_id) {
+  trace_ = std::make_unique<protocol::TraceWriter>(path, trace_header(config_, run_id));
+  recording_ = trace_.get();
+}
+
+void Services::continue_trace(const std::string& path, std::uint64_t keep_bytes,
+                              const std::string& handshake_path, const std::string& run_id) {
+  trace_ = protocol::TraceWriter::continue_at(path, keep_bytes);
+  handshake_trace_ =
+      std::make_unique<protocol::TraceWriter>(handshake_path, trace_header(config_, run_id));
+  recording_ = handshake_trace_.get();
+}
+
+void Services::end_handshake() {
+  if (handshake_trace_) handshake_trace_->flush();
+  recording_ = trace_.get();
 }
 
 void Services::start(const std::string& run_id,
@@ -88,8 +110,8 @@ void Services::start(const std::string& run_id,
     for (Member* m : {&growth_, &mechanics_}) {
       m->link->connect(context_, run_id);
       m->link->client().set_observer([this](const protocol::WireEvent& e) {
-        trace_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix,
-                      e.received_unix);
+        recording_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix,
+                          e.received_unix);
       });
       // Either service dying ends the run, whichever one we are waiting for.
       m->link->client().set_wait_hook([this] {
@@ -156,6 +178,21 @@ v1::CheckpointReply Services::checkpoint(Origin service, std::uint32_t step) {
   request.mutable_checkpoint();
   v1::Envelope reply = call(member(service), std::move(request), step, 0);
   return std::move(*reply.mutable_checkpoint_reply());
+}
+
+void Services::restore(Origin service, const v1::CheckpointReply& saved, std::uint32_t step,
+                       std::uint64_t last_request, std::uint64_t last_reply) {
+  Member& m = member(service);
+  v1::Envelope request;
+  request.mutable_restore()->set_format(saved.format());
+  request.mutable_restore()->set_state(saved.state());
+  request.mutable_restore()->set_last_sequence(last_reply);
+  const v1::Envelope reply = call(m, std::move(request), step, 0);
+  if (reply.restore_reply().step() != step)
+    fail(m, FailureKind::kInvalidReply,
+         " restored a state of step " + std::to_string(reply.restore_reply().step()) +
+             " from the checkpoint of step " + std::to_string(step));
+  m.link->client().continue_numbering(last_request, last_reply);
 }
 
 v1::Envelope Services::call(Member& to, v1::Envelope request, std::uint32_t step,

@@ -45,6 +45,13 @@ class Services final : public CoupledServices {
 
   // trace.pb at `path`, its header naming this run; before start(), so Init is recorded.
   void open_trace(const std::string& path, const std::string& run_id);
+  // A resumed run: trace.pb cut to its first keep_bytes and continued; the handshake that puts the
+  // services back (Init, Restore) is recorded in its own trace at handshake_path, with the same
+  // kind of header, until restore() of both is done. Before start().
+  void continue_trace(const std::string& path, std::uint64_t keep_bytes,
+                      const std::string& handshake_path, const std::string& run_id);
+  // Where the main trace has got to (bytes): what a checkpoint records to cut it at.
+  std::uint64_t trace_bytes() const { return trace_->bytes(); }
   // Spawns both (or takes their endpoints), then connects both; `started` hears of each spawn.
   void start(const std::string& run_id, const std::function<void(const ServiceStart&)>& started);
   // Sends the Init and checks the reply against the mesh.
@@ -53,6 +60,13 @@ class Services final : public CoupledServices {
   v1::MechanicsReply solve(std::uint32_t step, std::uint32_t iteration,
                            v1::MechanicsSolve request) override;
   v1::CheckpointReply checkpoint(Origin service, std::uint32_t step);
+  // Puts a service back to a checkpoint of `step` (after its Init) and continues the numbering
+  // of the run being resumed: the sequences of the last request and reply its trace kept. The
+  // service must answer that the state is of `step`.
+  void restore(Origin service, const v1::CheckpointReply& saved, std::uint32_t step,
+               std::uint64_t last_request, std::uint64_t last_reply);
+  // After the last restore(): from here on every message goes to the main trace.
+  void end_handshake();
   // Shutdown (when healthy) and termination of both, then the trace is flushed. `failed`: the
   // cause of the failure that ends the run, if any; that service is not waited on, and after
   // the orchestrator's own failure neither is.
@@ -86,6 +100,8 @@ class Services final : public CoupledServices {
   // Declared before the links: ZeroMQ sockets must close before their context, the ipc folder
   // must outlive both, and the trace every message hook.
   std::unique_ptr<protocol::TraceWriter> trace_;
+  std::unique_ptr<protocol::TraceWriter> handshake_trace_;  // a resumed run's Init and Restore
+  protocol::TraceWriter* recording_ = nullptr;              // the one messages go to now
   SocketDir sockets_;
   zmq::context_t context_;
   Member growth_, mechanics_;

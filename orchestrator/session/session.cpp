@@ -1,6 +1,7 @@
 #include "orchestrator/session/session.hpp"
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -12,6 +13,7 @@
 #include "orchestrator/observers/stats.hpp"
 #include "orchestrator/output/run_directory.hpp"
 #include "orchestrator/session/init_messages.hpp"
+#include "orchestrator/session/run_resumption.hpp"
 #include "orchestrator/session/services.hpp"
 #include "orchestrator/supervision/interrupt.hpp"
 
@@ -34,8 +36,9 @@ struct Ending {
 
 class Session final : private StepListener {
  public:
+  // `resume`: null for a new run, else the checkpoint it continues from (outlives the session).
   Session(const RunConfig& config, const SessionOptions& options,
-          const std::vector<RunObserver*>& extra_observers);
+          const std::vector<RunObserver*>& extra_observers, const ResumePoint* resume);
   int run();
 
  private:
@@ -46,8 +49,11 @@ class Session final : private StepListener {
     for (RunObserver* observer : observers_) hook(*observer);
   }
   RunStart start_record() const;
+  void open_or_reopen();
   Ending couple();
+  Ending interrupted() const;
   void start_and_init();
+  void restore();
   RunOutcome outcome(const Ending& ending) const;
 
   void step_started(const Step& step) override;
@@ -55,6 +61,7 @@ class Session final : private StepListener {
   void step_completed(const StepResult& result) override;
 
   const RunConfig& config_;
+  const ResumePoint* resume_;
   geometry::HexMesh mesh_;
   RunDirectory run_dir_;
   std::string run_id_;
@@ -63,6 +70,8 @@ class Session final : private StepListener {
   std::unique_ptr<CouplingScheme> scheme_;
   std::vector<std::unique_ptr<RunObserver>> outputs_;  // the built-in observers
   std::vector<RunObserver*> observers_;                // all of them, in notification order
+  CheckpointObserver* checkpoints_ = nullptr;          // also written on a signal
+  bool stopped_at_step_end_ = false;                   // a signal waited for the step to end
   SteadyClock::time_point started_ = SteadyClock::now();
   // Where the current step began: the clock and each service's totals.
   SteadyClock::time_point step_began_;
@@ -70,11 +79,13 @@ class Session final : private StepListener {
 };
 
 Session::Session(const RunConfig& config, const SessionOptions& options,
-                 const std::vector<RunObserver*>& extra_observers)
+                 const std::vector<RunObserver*>& extra_observers, const ResumePoint* resume)
     : config_(config),
+      resume_(resume),
       mesh_(make_domain_mesh(config.domain)),
-      run_dir_(RunDirectory::create(config.run.output_dir)),
-      run_id_(make_run_id(config)),
+      run_dir_(resume ? RunDirectory::reopen(resume->final_dir)
+                      : RunDirectory::create(config.run.output_dir)),
+      run_id_(resume ? resume->run_id : make_run_id(config)),
       times_(step_times(config.run)),
       services_(config, mesh_, run_dir_.path()),
       scheme_(make_coupling_scheme(config, times_)) {
@@ -90,9 +101,12 @@ void Session::register_observers(const SessionOptions& options,
                                                 static_cast<std::uint32_t>(times_.size()));
   const FrameObserver& frame_count = *frames;
   own(std::move(frames));
-  own(std::make_unique<CheckpointObserver>(
+  auto checkpoints = std::make_unique<CheckpointObserver>(
       run_dir_.path(), config_.run.checkpoint_interval,
-      [this](Origin service, std::uint32_t step) { return services_.checkpoint(service, step); }));
+      [this](Origin service, std::uint32_t step) { return services_.checkpoint(service, step); },
+      [this] { return services_.trace_bytes(); });
+  checkpoints_ = checkpoints.get();
+  own(std::move(checkpoints));
   own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv")));
   observers_.insert(observers_.end(), extra.begin(), extra.end());
   own(std::make_unique<RunRecordObserver>(run_dir_, config_, frame_count));
@@ -109,9 +123,7 @@ RunStart Session::start_record() const {
 }
 
 int Session::run() {
-  services_.open_trace(run_dir_.file("trace.pb"), run_id_);
-  const RunStart start = start_record();
-  notify([&](RunObserver& o) { o.run_started(start); });
+  open_or_reopen();
   const Ending ending = couple();
   services_.stop(ending.code == kExitCompleted ? "run completed" : ending.reason, ending.cause);
   const RunOutcome result = outcome(ending);
@@ -119,19 +131,36 @@ int Session::run() {
   return ending.code;
 }
 
+// A new run starts its trace and outputs; a resumed one cuts them back to the checkpoint and
+// replays steps 0 .. k from the trace into the scheme and the observers.
+void Session::open_or_reopen() {
+  const RunStart start = start_record();
+  if (!resume_) {
+    services_.open_trace(run_dir_.file("trace.pb"), run_id_);
+    notify([&](RunObserver& o) { o.run_started(start); });
+    return;
+  }
+  std::filesystem::create_directories(run_dir_.file("resumes"));
+  services_.continue_trace(run_dir_.file("trace.pb"), resume_->checkpoint.trace_bytes,
+                           run_dir_.file(resume_->handshake_trace), run_id_);
+  notify([&](RunObserver& o) { o.run_resumed(start, resume_->checkpoint.step); });
+  for (const RecordedStep& recorded : resume_->steps) {
+    const StepResult result = recorded.result();
+    scheme_->replay(result);
+    notify([&](RunObserver& o) { o.step_replayed(result); });
+  }
+}
+
 // Runs the coupling and says how it ended; every failure is caught here, by its type.
 Ending Session::couple() {
-  const auto during = [this] {
-    return " during step " + std::to_string(services_.last_step()) + " (" +
-           services_.last_request() + ")";
-  };
   try {
     start_and_init();
-    scheme_->run(services_, *this);
+    if (resume_) restore();
+    const InterruptsDeferred to_step_end;
+    scheme_->run_from(services_, *this, resume_ ? resume_->checkpoint.step + 1 : 0);
     return {};
   } catch (const Interrupted&) {
-    return {"interrupted", "stopped by signal " + std::to_string(interrupt_signal()) + during(),
-            kExitInterrupted, std::nullopt};
+    return interrupted();
   } catch (const RunFailure& e) {
     return {"failed", e.what(), kExitFailed, e.cause()};
   } catch (const std::exception& e) {
@@ -140,6 +169,31 @@ Ending Session::couple() {
             "during step " + std::to_string(services_.last_step()) + ": " + e.what(),
             kExitFailed, FailureCause{Origin::kOrchestrator, FailureKind::kInternal}};
   }
+}
+
+// 75 when the folder holds a checkpoint --resume can go on from, 130 when it does not.
+Ending Session::interrupted() const {
+  const std::string signal = "stopped by signal " + std::to_string(interrupt_signal());
+  const std::string where =
+      stopped_at_step_end_ ? " after step " + std::to_string(services_.last_step())
+                           : " during step " + std::to_string(services_.last_step()) + " (" +
+                                 services_.last_request() + ")";
+  if (list_checkpoints(run_dir_.path()).checkpoints.empty())
+    return {"interrupted", signal + where + "; no checkpoint to resume from", kExitInterrupted,
+            std::nullopt};
+  return {"interrupted", signal + where + "; resume with: angio-run --resume " + run_dir_.final_path(),
+          kExitResumable, std::nullopt};
+}
+
+// The resumed services get the checkpoint's states, and go on numbering where the trace stopped.
+void Session::restore() {
+  const std::uint32_t step = resume_->checkpoint.step;
+  services_.restore(Origin::kGrowth, resume_->growth_state, step,
+                    resume_->growth_numbering.last_request, resume_->growth_numbering.last_reply);
+  services_.restore(Origin::kMechanics, resume_->mechanics_state, step,
+                    resume_->mechanics_numbering.last_request,
+                    resume_->mechanics_numbering.last_reply);
+  services_.end_handshake();
 }
 
 void Session::start_and_init() {
@@ -193,6 +247,12 @@ void Session::step_completed(const StepResult& result) {
                             spent(services_.time(Origin::kMechanics), mechanics_before_),
                             since(step_began_)};
   notify([&](RunObserver& o) { o.step_completed(result, timings); });
+  // A signal during the step took effect here: the services' states are this step's end.
+  if (interrupt_requested() && result.step.kind != StepKind::kFinal) {
+    stopped_at_step_end_ = true;
+    checkpoints_->write_on_signal(result.step);
+    throw Interrupted("interrupted after step " + std::to_string(result.step.index));
+  }
 }
 
 }  // namespace
@@ -203,7 +263,13 @@ int run_session(const RunConfig& config, const SessionOptions& options) {
 
 int run_session(const RunConfig& config, const SessionOptions& options,
                 const std::vector<RunObserver*>& extra_observers) {
-  Session session(config, options, extra_observers);
+  Session session(config, options, extra_observers, nullptr);
+  return session.run();
+}
+
+int resume_session(const ResumePoint& point, const SessionOptions& options,
+                   const std::vector<RunObserver*>& extra_observers) {
+  Session session(point.config, options, extra_observers, &point);
   return session.run();
 }
 

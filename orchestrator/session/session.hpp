@@ -6,7 +6,12 @@
 //   -> run_finished (always)
 // Every request and reply goes into trace.pb as it passes. Exit codes: 0 completed, 3 failed
 // (a service died, hung, errored or broke the protocol, or an output could not be written),
-// 130 interrupted (SIGINT/SIGTERM).
+// 75 interrupted (SIGINT/SIGTERM) with a checkpoint to resume from, 130 interrupted without one.
+//
+// A signal during the steps stops the run at the end of the step under way, with a checkpoint
+// of that step (observers/checkpoints.hpp). resume_session() continues a run from a checkpoint
+// (session/run_resumption.hpp): the folder is reopened at that step and the steps after it run
+// as they would have.
 #include <string>
 #include <vector>
 
@@ -20,6 +25,7 @@ inline constexpr int kExitCompleted = 0;
 inline constexpr int kExitConfigError = 2;
 inline constexpr int kExitFailed = 3;
 inline constexpr int kExitInterrupted = 130;
+inline constexpr int kExitResumable = 75;  // EX_TEMPFAIL: interrupted, --resume goes on
 
 struct SessionOptions {
   ProgressMode progress = ProgressMode::kText;
@@ -35,5 +41,10 @@ int run_session(const RunConfig& config, const SessionOptions& options);
 // and the progress lines; they must outlive the call.
 int run_session(const RunConfig& config, const SessionOptions& options,
                 const std::vector<RunObserver*>& extra_observers);
+
+struct ResumePoint;  // session/run_resumption.hpp
+// Continues the run prepare_resume() found, from its checkpoint; the same exit codes.
+int resume_session(const ResumePoint& point, const SessionOptions& options,
+                   const std::vector<RunObserver*>& extra_observers = {});
 
 }  // namespace angio::orchestrator

@@ -9,6 +9,7 @@ namespace angio::orchestrator {
 namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
+volatile std::sig_atomic_t g_deferred = 0;
 
 extern "C" void on_interrupt(int sig) {
   if (g_signal != 0) {
@@ -18,6 +19,12 @@ extern "C" void on_interrupt(int sig) {
     return;
   }
   g_signal = sig;
+  if (g_deferred) {
+    static const char note[] =
+        "angio-run: stopping after the current step, with a checkpoint (signal again to stop at once)\n";
+    ssize_t ignored = ::write(STDERR_FILENO, note, sizeof note - 1);  // async-signal-safe
+    (void)ignored;
+  }
 }
 
 }  // namespace
@@ -32,7 +39,11 @@ void install_interrupt_handlers() {
 }
 
 bool interrupt_requested() { return g_signal != 0; }
+bool interrupt_due() { return g_signal != 0 && !g_deferred; }
 int interrupt_signal() { return g_signal; }
 void reset_interrupt() { g_signal = 0; }
+
+InterruptsDeferred::InterruptsDeferred() { g_deferred = 1; }
+InterruptsDeferred::~InterruptsDeferred() { g_deferred = 0; }
 
 }  // namespace angio::orchestrator

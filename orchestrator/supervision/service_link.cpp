@@ -103,7 +103,7 @@ void ServiceLink::connect(zmq::context_t& context, const std::string& run_id) {
 }
 
 void ServiceLink::check_alive() {
-  if (interrupt_requested())
+  if (interrupt_due())
     throw Interrupted(std::string("interrupted by signal ") + std::to_string(interrupt_signal()));
   if (!child_) return;
   if (auto status = child_->poll()) {

@@ -51,7 +51,8 @@ class ServiceLink {
   void connect(zmq::context_t& context, const std::string& run_id);
   protocol::ServiceClient& client() { return *client_; }
 
-  // Throws ServiceFailure when the child has exited, Interrupted on SIGINT/SIGTERM.
+  // Throws ServiceFailure when the child has exited, Interrupted on SIGINT/SIGTERM (unless the
+  // session defers it to the end of the step, supervision/interrupt.hpp).
   void check_alive();
   // Best-effort Shutdown (when the service can still answer), then terminate the child.
   void stop(const std::string& reason, bool service_is_healthy);

@@ -31,7 +31,8 @@ target_compile_definitions(orchestrator_session_tests PRIVATE
   ANGIO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 
 angio_add_test(orchestrator_e2e_tests
-  SOURCES run_e2e_test.cpp netns_e2e_test.cpp replay_e2e_test.cpp curve_e2e_test.cpp e2e_support.cpp
+  SOURCES run_e2e_test.cpp netns_e2e_test.cpp replay_e2e_test.cpp curve_e2e_test.cpp resume_e2e_test.cpp
+          e2e_support.cpp
   LIBS angio::orchestrator
   LABEL e2e TIMEOUT 120)
 add_dependencies(orchestrator_e2e_tests angio-run angio-trace angio-keygen angio_fake_service)

@@ -286,18 +286,24 @@ TEST_F(E2e, ServiceErrorIsReported) {
   expect_no_orphans(*run);
 }
 
+// The signal takes effect at the end of the step under way, which gets a checkpoint: exit 75.
 TEST_F(E2e, SigintAndSigtermStopBothServicesCleanly) {
   for (int sig : {SIGINT, SIGTERM}) {
     const std::string name = "int" + std::to_string(sig);
     auto run = start(fake_args(name, ", \"--sleep\", \"0.5\""), name);
     ASSERT_TRUE(run->wait_for_event([](const json& e) { return step_event(e, 0); }, 30)) << run->output();
     run->signal(sig);
-    EXPECT_EQ(run->wait(30), 130) << run->output();
+    EXPECT_EQ(run->wait(30), 75) << run->output();
     const fs::path d = run_dir(name);
     EXPECT_TRUE(fs::exists(d / "INTERRUPTED"));
     const json summary = json::parse(slurp(d / "summary.json"));
     EXPECT_EQ(summary["status"], "interrupted");
-    EXPECT_EQ(summary["reason"].get<std::string>().rfind("stopped by signal " + std::to_string(sig) + " during step ", 0), 0u);
+    const std::string reason = summary["reason"].get<std::string>();
+    EXPECT_EQ(reason.rfind("stopped by signal " + std::to_string(sig) + " after step ", 0), 0u) << reason;
+    const int step = std::stoi(reason.substr(reason.find("after step ") + 11));
+    const fs::path checkpoint = d / "checkpoints" / ("step_000" + std::to_string(step));
+    EXPECT_EQ(slurp(checkpoint / "growth.state"), "step " + std::to_string(step));  // the fake's state
+    EXPECT_NE(slurp(checkpoint / "checkpoint.json").find("\"signal\""), std::string::npos);
     expect_no_orphans(*run);
     bool complete = false;
     angio::test::trace_payloads((d / "trace.pb").string(), &complete);
