@@ -108,6 +108,7 @@ cases:
             print(f"Slurm with one requeue: {time.monotonic() - started:.1f} s", file=sys.stderr)
             self.assertEqual(study.returncode, 0, output)
             record = load(victim + ".record.json")
+            print("requeued run's attempts: " + json.dumps(record["attempts"]), file=sys.stderr)
             modes = [a["mode"] for a in record["attempts"]]
             self.assertEqual(modes[0], "fresh", record["attempts"])
             self.assertEqual(modes[-1], "resume", record["attempts"])
