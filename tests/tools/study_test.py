@@ -11,7 +11,6 @@ import gzip
 import json
 import math
 import os
-import shlex
 import shutil
 import subprocess
 import sys

@@ -24,7 +24,7 @@ import time
 
 import yaml
 
-from .plan import PROGRESS, config_differences, done_path, identity, log_path, record_path, write_if_changed
+from .plan import PROGRESS, config_differences, identity, log_path, record_path, write_if_changed
 
 INVOCATION_ENV = "ANGIO_STUDY_INVOCATION"      # one id per study.py invocation (set by the driver)
 RERUN_STALE_ENV = "ANGIO_STUDY_RERUN_STALE"    # 1: rerun runs of another build instead of stopping

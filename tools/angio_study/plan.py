@@ -154,10 +154,6 @@ def record_path(plan):
     return plan["run_dir"] + ".record.json"
 
 
-def done_path(plan):
-    return plan["run_dir"] + ".done"
-
-
 def log_path(plan):
     return plan["run_dir"] + ".log"
 
@@ -179,10 +175,10 @@ def write_if_changed(path, text):
     return True
 
 
-def write_plan(out, study, plans, threads, resources, snakefile_tool):
+def write_plan(out, study, plans, threads, resources, launcher):
     for plan in plans:
         write_if_changed(plan_path(out, plan), json.dumps(plan, indent=1, sort_keys=True) + "\n")
-    index = {"study": study["name"], "tool": snakefile_tool["tool"], "python": snakefile_tool["python"],
+    index = {"study": study["name"], "tool": launcher["tool"], "python": launcher["python"],
              "threads": threads, "resources": resources,
              "runs": [{"case": p["case"], "seed": p["seed"]} for p in plans]}
     write_if_changed(os.path.join(out, "plan.json"), json.dumps(index, indent=1) + "\n")
