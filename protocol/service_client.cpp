@@ -1,5 +1,6 @@
 #include "protocol/service_client.hpp"
 
+#include <cerrno>
 #include <chrono>
 
 namespace angio::protocol {
@@ -40,6 +41,19 @@ void ServiceClient::continue_numbering(std::uint64_t last_request, std::uint64_t
 
 namespace {
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// One 50 ms wait for `events`. A signal cuts it short (EINTR): that is a wait with nothing
+// ready, and the wait hook decides whether the signal ends the call.
+bool ready(zmq::socket_t& socket, short events) {
+  zmq::pollitem_t item{static_cast<void*>(socket), 0, events, 0};
+  try {
+    zmq::poll(&item, 1, std::chrono::milliseconds(50));
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+    return false;
+  }
+  return (item.revents & events) != 0;
+}
 }  // namespace
 
 v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::uint32_t iteration,
@@ -61,9 +75,7 @@ v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::
   // A DEALER with no live connection (the service is gone, or a CURVE server refused us) blocks
   // in a plain send; never wait for it longer than the silence timeout.
   while (!impl_->socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait)) {
-    zmq::pollitem_t item{static_cast<void*>(impl_->socket), 0, ZMQ_POLLOUT, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(50));
-    if (item.revents & ZMQ_POLLOUT) continue;
+    if (ready(impl_->socket, ZMQ_POLLOUT)) continue;
     if (impl_->wait_hook) impl_->wait_hook();
     const double waited = seconds_since(started);
     if (waited > options_.silence_timeout_seconds)
@@ -76,9 +88,7 @@ v1::Envelope ServiceClient::call(v1::Envelope request, std::uint32_t step, std::
   auto last_heard = Clock::now();
   const auto expected = expected_reply(request.body_case());
   for (;;) {
-    zmq::pollitem_t item{static_cast<void*>(impl_->socket), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(50));
-    if (!(item.revents & ZMQ_POLLIN)) {
+    if (!ready(impl_->socket, ZMQ_POLLIN)) {
       if (impl_->wait_hook) impl_->wait_hook();
       const double silent = seconds_since(last_heard);
       if (silent > options_.silence_timeout_seconds)

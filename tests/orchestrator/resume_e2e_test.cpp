@@ -84,6 +84,14 @@ std::vector<std::string> checkpoint_folders(const fs::path& dir) {
   return names;
 }
 
+// checkpoint.json with trace_bytes counted from the end of the trace's header.
+json checkpoint_record(const std::string& run, const std::string& name) {
+  json record = json::parse(slurp(fs::path(run) / "checkpoints" / name / "checkpoint.json"));
+  const auto header_end = angio::protocol::read_trace(run + "/trace.pb").header_end;
+  record["trace_bytes"] = record["trace_bytes"].get<std::uint64_t>() - header_end;
+  return record;
+}
+
 class Resume : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = angio::test::make_temp_dir("angio-resume"); }
@@ -134,11 +142,14 @@ class Resume : public ::testing::Test {
     EXPECT_EQ(frame_files(resumed), frame_files(reference));
     EXPECT_EQ(summary_without_timing(resumed), summary_without_timing(reference));
     EXPECT_EQ(checkpoint_folders(resumed), checkpoint_folders(reference));
-    for (const auto& name : checkpoint_folders(reference))
-      for (const char* file : {"growth.state", "mechanics.state", "checkpoint.json"})
+    for (const auto& name : checkpoint_folders(reference)) {
+      for (const char* file : {"growth.state", "growth.format", "mechanics.state", "mechanics.format"})
         EXPECT_EQ(slurp(fs::path(resumed) / "checkpoints" / name / file),
                   slurp(fs::path(reference) / "checkpoints" / name / file))
             << name << "/" << file;
+      // The same cut, counted from the first record (the headers name different folders).
+      EXPECT_EQ(checkpoint_record(resumed, name), checkpoint_record(reference, name)) << name;
+    }
     EXPECT_TRUE(fs::exists(fs::path(resumed) / "resumes" / "resume_1.pb"));  // it was resumed
     EXPECT_FALSE(fs::exists(resumed + ".partial"));
   }
