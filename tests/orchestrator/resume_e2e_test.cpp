@@ -1,5 +1,6 @@
 // angio-run --resume end to end with the real services on configs/small.yaml cut into 8 steps:
-// a run killed (SIGKILL) or stopped (SIGTERM) at a step chosen from a seed, then resumed, must
+// a run killed (SIGKILL of angio-run or of a service) or stopped (SIGTERM) at a step chosen from
+// a seed, then resumed, must
 // leave the folder an uninterrupted run of the same config leaves: the same trace payloads record
 // for record (the part before the checkpoint is the interrupted run's own, the rest the resumed
 // one's), the same stats.csv apart from its timing columns, byte-identical frames and series.
@@ -169,6 +170,23 @@ TEST_F(Resume, KilledRunResumedEqualsTheUninterruptedRun) {
   // Resuming it again does nothing.
   EXPECT_EQ(resume(run_dir("killed"), &out), 0);
   EXPECT_NE(out.find("already complete"), std::string::npos) << out;
+
+  // The mechanics service killed instead: a failed run (exit 3), resumed the same way.
+  auto r = start(args("service_killed", 1), "service_killed");
+  const auto reported = r->wait_for_event(
+      [&](const json& e) { return e.value("event", "") == "step" && e.value("step", -1) >= int(step); }, 60);
+  ASSERT_TRUE(reported) << r->output();
+  int mechanics = -1;
+  for (const auto& e : r->events())
+    if (e.value("event", "") == "started" && e.value("service", "") == "mechanics") mechanics = e["pid"].get<int>();
+  ASSERT_GT(mechanics, 0);
+  ::kill(mechanics, SIGKILL);
+  const int status = r->wait(60);
+  if (status == 0) GTEST_SKIP() << "the run completed before the kill reached the service";
+  EXPECT_EQ(status, 3) << r->output();
+  EXPECT_TRUE(fs::exists(fs::path(run_dir("service_killed")) / "FAILED"));
+  ASSERT_EQ(resume(run_dir("service_killed"), &out), 0) << out;
+  expect_same_run(run_dir("service_killed"), run_dir("reference"));
 }
 
 TEST_F(Resume, SigtermWritesACheckpointAndTheResumedRunEqualsTheUninterruptedRun) {
