@@ -1,5 +1,6 @@
 // angio-run --resume end to end with the real services on configs/small.yaml cut into 8 steps:
-// a run killed (SIGKILL) or stopped (SIGTERM) at a step chosen from a seed, then resumed, must
+// a run killed (SIGKILL of angio-run or of a service) or stopped (SIGTERM) at a step chosen from
+// a seed, then resumed, must
 // leave the folder an uninterrupted run of the same config leaves: the same trace payloads record
 // for record (the part before the checkpoint is the interrupted run's own, the rest the resumed
 // one's), the same stats.csv apart from its timing columns, byte-identical frames and series.
@@ -84,6 +85,14 @@ std::vector<std::string> checkpoint_folders(const fs::path& dir) {
   return names;
 }
 
+// checkpoint.json with trace_bytes counted from the end of the trace's header.
+json checkpoint_record(const std::string& run, const std::string& name) {
+  json record = json::parse(slurp(fs::path(run) / "checkpoints" / name / "checkpoint.json"));
+  const auto header_end = angio::protocol::read_trace(run + "/trace.pb").header_end;
+  record["trace_bytes"] = record["trace_bytes"].get<std::uint64_t>() - header_end;
+  return record;
+}
+
 class Resume : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = angio::test::make_temp_dir("angio-resume"); }
@@ -134,11 +143,14 @@ class Resume : public ::testing::Test {
     EXPECT_EQ(frame_files(resumed), frame_files(reference));
     EXPECT_EQ(summary_without_timing(resumed), summary_without_timing(reference));
     EXPECT_EQ(checkpoint_folders(resumed), checkpoint_folders(reference));
-    for (const auto& name : checkpoint_folders(reference))
-      for (const char* file : {"growth.state", "mechanics.state", "checkpoint.json"})
+    for (const auto& name : checkpoint_folders(reference)) {
+      for (const char* file : {"growth.state", "growth.format", "mechanics.state", "mechanics.format"})
         EXPECT_EQ(slurp(fs::path(resumed) / "checkpoints" / name / file),
                   slurp(fs::path(reference) / "checkpoints" / name / file))
             << name << "/" << file;
+      // The same cut, counted from the first record (the headers name different folders).
+      EXPECT_EQ(checkpoint_record(resumed, name), checkpoint_record(reference, name)) << name;
+    }
     EXPECT_TRUE(fs::exists(fs::path(resumed) / "resumes" / "resume_1.pb"));  // it was resumed
     EXPECT_FALSE(fs::exists(resumed + ".partial"));
   }
@@ -158,6 +170,23 @@ TEST_F(Resume, KilledRunResumedEqualsTheUninterruptedRun) {
   // Resuming it again does nothing.
   EXPECT_EQ(resume(run_dir("killed"), &out), 0);
   EXPECT_NE(out.find("already complete"), std::string::npos) << out;
+
+  // The mechanics service killed instead: a failed run (exit 3), resumed the same way.
+  auto r = start(args("service_killed", 1), "service_killed");
+  const auto reported = r->wait_for_event(
+      [&](const json& e) { return e.value("event", "") == "step" && e.value("step", -1) >= int(step); }, 60);
+  ASSERT_TRUE(reported) << r->output();
+  int mechanics = -1;
+  for (const auto& e : r->events())
+    if (e.value("event", "") == "started" && e.value("service", "") == "mechanics") mechanics = e["pid"].get<int>();
+  ASSERT_GT(mechanics, 0);
+  ::kill(mechanics, SIGKILL);
+  const int status = r->wait(60);
+  if (status == 0) GTEST_SKIP() << "the run completed before the kill reached the service";
+  EXPECT_EQ(status, 3) << r->output();
+  EXPECT_TRUE(fs::exists(fs::path(run_dir("service_killed")) / "FAILED"));
+  ASSERT_EQ(resume(run_dir("service_killed"), &out), 0) << out;
+  expect_same_run(run_dir("service_killed"), run_dir("reference"));
 }
 
 TEST_F(Resume, SigtermWritesACheckpointAndTheResumedRunEqualsTheUninterruptedRun) {
