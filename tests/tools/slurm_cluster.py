@@ -152,9 +152,8 @@ PartitionName=debug Nodes={self.host} Default=YES MaxTime=INFINITE State=UP
         return env
 
     def __exit__(self, *exc):
-        if self.dir and os.path.exists(self.path("slurm.conf")):
-            subprocess.run([program("scancel"), "--full", "-u", "root"], env=self.environment(),
-                           capture_output=True) if shutil.which("scancel", path="/usr/bin") else None
+        if self.dir and os.path.exists(self.path("slurm.conf")) and shutil.which("scancel", path="/usr/bin"):
+            subprocess.run(["/usr/bin/scancel", "--full", "-u", "root"], env=self.environment(), capture_output=True)
         for child, _ in reversed(self.children):
             if child.poll() is None:
                 child.send_signal(signal.SIGTERM)
@@ -169,7 +168,11 @@ PartitionName=debug Nodes={self.host} Default=YES MaxTime=INFINITE State=UP
         if pid and os.path.exists(pid):
             try:
                 with open(pid) as f:
-                    os.kill(int(f.read().strip()), signal.SIGTERM)
+                    munged = int(f.read().strip())
+                os.kill(munged, signal.SIGTERM)
+                for _ in range(100):  # it writes its seed file as it exits: wait before removing the folder
+                    os.kill(munged, 0)
+                    time.sleep(0.05)
             except (OSError, ValueError):
                 pass
         if self.dir and not os.environ.get("ANGIO_KEEP_SLURM_DIR"):
