@@ -25,7 +25,9 @@ import os
 import sys
 
 import yaml
-from scipy import stats as sps
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from angio_study.analysis import mean_sd, student_t_quantile  # noqa: E402
 
 
 def config_value(config, dotted):
@@ -64,10 +66,10 @@ def read_run(path, level_key, series_key, metrics):
 def band(values):
     """Mean, SD, standard error and the 95 % t half-width of a seed band."""
     n = len(values)
-    mean = sum(values) / n
-    sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) if n > 1 else float("nan")
+    mean, sd = mean_sd(values)
+    sd = float("nan") if sd is None else sd
     se = sd / math.sqrt(n)
-    half = sps.t.ppf(0.975, n - 1) * se if n > 1 else float("nan")
+    half = student_t_quantile(0.975, n - 1) * se if n > 1 else float("nan")
     return {"n": n, "mean": mean, "sd": sd, "se": se, "ci95": half}
 
 
@@ -77,7 +79,7 @@ def difference(a, b):
     va, vb = a["se"] ** 2, b["se"] ** 2
     se = math.sqrt(va + vb)
     dof = (va + vb) ** 2 / (va ** 2 / (a["n"] - 1) + vb ** 2 / (b["n"] - 1)) if se > 0 else 1.0
-    half = sps.t.ppf(0.975, dof) * se
+    half = student_t_quantile(0.975, dof) * se
     return {"delta": d, "se": se, "ci95": half, "resolved": abs(d) > half}
 
 

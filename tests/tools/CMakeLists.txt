@@ -19,3 +19,18 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
   set_tests_properties(StudySmall.SlurmRequeueResumes PROPERTIES LABELS slurm TIMEOUT 900
                        SKIP_REGULAR_EXPRESSION "skipped 'Slurm cannot start")
 endif()
+
+# tools/calibrate.py: the secant step and refusals (unit), and one calibration end to end on
+# configs/small.yaml with the real services (2 seeds, 2 days, about 3 iterates + 1 prediction).
+add_test(NAME Calibrate.SecantStep
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.py
+          calibrate=${PROJECT_SOURCE_DIR}/tools/calibrate.py angio_run=$<TARGET_FILE:angio-run>
+          configs=${PROJECT_SOURCE_DIR}/configs SecantStep CalibrateSmall.test_a_bad_file_names_its_line)
+set_tests_properties(Calibrate.SecantStep PROPERTIES LABELS unit TIMEOUT 120)
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME Calibrate.EndToEnd
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.py
+            calibrate=${PROJECT_SOURCE_DIR}/tools/calibrate.py angio_run=$<TARGET_FILE:angio-run>
+            configs=${PROJECT_SOURCE_DIR}/configs CalibrateSmall.test_end_to_end_hits_the_target_within_the_seed_error)
+  set_tests_properties(Calibrate.EndToEnd PROPERTIES LABELS e2e TIMEOUT 900)
+endif()

@@ -1,0 +1,19 @@
+# The paper's calibration (Edgar et al. 2015 §2.4): the sprout-stress magnitude a is set so that
+# the LAC gel's day-6 ε_yy matches the experiments (0.36); UNC and SAC are then predicted with
+# that a, not refitted. Five paired seeds per iterate, the time-consistent viscoelastic scheme.
+#   tools/calibrate.py configs/studies/calibrate_a_lac.yaml -j 2
+# Writes runs/calibrations/calibrate_a_lac/{calibration.md, calibrated.yaml, predictions.png}.
+base: ../lac.yaml
+seeds: {first: 1, count: 5}
+set:
+  mechanics.viscoelastic.time_scheme: physical
+  mechanics.backend_properties.threads: 1   # one core per run: runs are the parallel unit
+  run.checkpoint_interval: 5                # a killed or requeued run resumes from here
+parameter: mechanics.active_stress.magnitude
+target: {metric: contraction.eyy, value: 0.36}
+start: [1.116e-11, 1.86e-11]                # 3a and 5a of the paper's 3.72e-12 MPa
+max_iterations: 6
+report: [contraction.eyy, contraction.ezz, contraction.exx]
+predict: {UNC: ../unc.yaml, SAC: ../sac.yaml}
+keep: summary
+resources: {runtime: 60, mem_mb: 2000, threads: 1}
