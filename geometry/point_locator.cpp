@@ -73,16 +73,16 @@ std::optional<Vec3> PointLocator::natural_coordinates(std::uint32_t e, const Vec
   const Hex8Coordinates& x = coords_[e];
   const double size = (box_hi_[e] - box_lo_[e]).norm();
   Vec3 xi = Vec3::Zero();
+  Vec3 r = hex8_map(x, xi) - p;  // the residual at xi, reused by the next iteration
   for (int it = 0; it < 30; ++it) {
-    const Vec3 r = hex8_map(x, xi) - p;
     const Mat3 jac = hex8_jacobian(x, xi);
     const Vec3 step = jac.partialPivLu().solve(r);
     if (!step.allFinite()) return std::nullopt;
     xi -= step;
     if (xi.cwiseAbs().maxCoeff() > 10) return std::nullopt;  // far outside: not this element
-    if (step.cwiseAbs().maxCoeff() < 1e-14 ||
-        (hex8_map(x, xi) - p).norm() <= 1e-13 * size)
-      return xi;
+    if (step.cwiseAbs().maxCoeff() < 1e-14) return xi;
+    r = hex8_map(x, xi) - p;
+    if (r.norm() <= 1e-13 * size) return xi;
   }
   return std::nullopt;
 }

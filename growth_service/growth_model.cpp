@@ -395,7 +395,7 @@ void GrowthModel::recompute_geometry() {
 void GrowthModel::rebuild_index() {
   if (!(p_.anastomosis_distance > 0)) return;
   const Vec3 margin = Vec3::Constant(p_.anastomosis_distance);
-  index_ = SegmentIndex(locator_->lower() - margin, locator_->upper() + margin, p_.anastomosis_distance);
+  index_.reset(locator_->lower() - margin, locator_->upper() + margin, p_.anastomosis_distance);
   for (std::uint32_t s = 0; s < net_.segments.size(); ++s)
     index_.insert(s, net_.vessel[s], net_.points[net_.segments[s][0]], net_.points[net_.segments[s][1]]);
 }

@@ -96,13 +96,21 @@ v1::GrowthStatistics statistics_to_proto(const GrowthStatistics& s) {
   return p;
 }
 
+namespace {
+// float32 on the wire: the frame files store the network in single precision anyway.
+void add_as_float(const std::vector<double>& from, google::protobuf::RepeatedField<float>& to) {
+  to.Reserve(int(from.size()));
+  for (double v : from) to.AddAlreadyReserved(float(v));
+}
+}  // namespace
+
 v1::VesselNetwork network_to_proto(const NetworkArrays& n) {
   v1::VesselNetwork p;
-  p.mutable_points()->Add(n.points.begin(), n.points.end());
+  add_as_float(n.points, *p.mutable_points());
   p.mutable_segments()->Add(n.segments.begin(), n.segments.end());
   p.mutable_vessel_id()->Add(n.vessel_id.begin(), n.vessel_id.end());
-  p.mutable_age()->Add(n.age.begin(), n.age.end());
-  p.mutable_angle_to_x_deg()->Add(n.angle_to_x_deg.begin(), n.angle_to_x_deg.end());
+  add_as_float(n.age, *p.mutable_age());
+  add_as_float(n.angle_to_x_deg, *p.mutable_angle_to_x_deg());
   return p;
 }
 

@@ -16,7 +16,11 @@ SegmentHit closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b,
   return {id, (p - c).norm(), s, c};
 }
 
-SegmentIndex::SegmentIndex(const Vec3& lo, const Vec3& hi, double radius, std::size_t max_cells) : lo_(lo) {
+SegmentIndex::SegmentIndex(const Vec3& lo, const Vec3& hi, double radius, std::size_t max_cells) {
+  reset(lo, hi, radius, max_cells);
+}
+
+void SegmentIndex::reset(const Vec3& lo, const Vec3& hi, double radius, std::size_t max_cells) {
   if (!(radius > 0) || !lo.allFinite() || !hi.allFinite() || !((hi - lo).array() >= 0).all())
     throw std::invalid_argument("SegmentIndex: needs a box and a positive radius");
   // Cells of δ: a δ-query touches at most 3 cells per axis; measured faster than 2δ cells
@@ -28,7 +32,9 @@ SegmentIndex::SegmentIndex(const Vec3& lo, const Vec3& hi, double radius, std::s
     dims_[d] = std::max(1, int(std::ceil(extent(d) / size)));
     cell_(d) = size;
   }
+  lo_ = lo;
   head_.assign(std::size_t(dims_[0]) * dims_[1] * dims_[2], -1);
+  entries_.clear();
 }
 
 std::array<int, 3> SegmentIndex::cell_of(const Vec3& p) const {

@@ -40,6 +40,9 @@ class SegmentIndex {
  public:
   SegmentIndex() = default;
   SegmentIndex(const Vec3& lo, const Vec3& hi, double radius, std::size_t max_cells = std::size_t(1) << 22);
+  // Empties the index for a new box, as a fresh SegmentIndex(lo, hi, radius) would be, keeping
+  // the buffers (a rebuild after every kinematics would otherwise reallocate tens of MB).
+  void reset(const Vec3& lo, const Vec3& hi, double radius, std::size_t max_cells = std::size_t(1) << 22);
 
   // `vessel` is stored with the entry: the tip's own vessel, always nearby, is skipped without
   // touching the segment's points.

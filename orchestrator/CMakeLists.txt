@@ -10,6 +10,7 @@ add_library(angio_orchestrator
   coupling/serial_lockstep.cpp
   coupling/scheme_choice.cpp
   output/vtk_writer.cpp
+  output/vessel_frame.cpp
   output/run_directory.cpp
   output/progress.cpp
   observers/frames.cpp

@@ -35,7 +35,8 @@ add_library(angio_protocol
   service_host.cpp
   curve_authenticator.cpp
   service_client.cpp
-  trace.cpp)
+  trace.cpp
+  network_reference.cpp)
 target_include_directories(angio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::geometry angio::model cppzmq Threads::Threads PRIVATE CLI11::CLI11)
 target_compile_definitions(angio_protocol PRIVATE ANGIO_BUILD_ID="${ANGIO_BUILD_ID}")

@@ -2,6 +2,7 @@
 
 #include "model/growth_schedule.hpp"
 
+#include <array>
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <unistd.h>
@@ -378,11 +379,25 @@ const YAML::Node child_of(const YAML::Node& map, const char* key) {
   return map.IsMap() ? map[key] : YAML::Node();
 }
 
+// run.<key>: one of two words.
+void read_word(Reader& in, const YAML::Node& node, const char* key, const std::array<const char*, 2>& allowed,
+               std::string& out) {
+  const std::string path = std::string("run.") + key;
+  if (auto n = node[key]) {
+    if (auto v = in.text(n, path)) {
+      if (*v != allowed[0] && *v != allowed[1])
+        in.fail(path, n, "unknown value '" + *v + "'; allowed: " + allowed[0] + ", " + allowed[1]);
+      else
+        out = *v;
+    }
+  }
+}
+
 void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
   if (!present(node)) return;
   if (!in.check_keys(node, "run",
                      {"output_dir", "seed", "end_time", "time_steps", "dt", "output_interval",
-                      "checkpoint_interval"}))
+                      "checkpoint_interval", "trace_network"}))
     return;
   if (auto n = node["output_dir"]) {
     if (auto v = in.text(n, "run.output_dir")) {
@@ -395,14 +410,7 @@ void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
       run.seed = *v;
   if (auto n = node["end_time"])
     if (auto v = in.number(n, "run.end_time", kPositive)) run.end_time = *v;
-  if (auto n = node["time_steps"]) {
-    if (auto v = in.text(n, "run.time_steps")) {
-      if (*v != "published" && *v != "fixed")
-        in.fail("run.time_steps", n, "unknown value '" + *v + "'; allowed: published, fixed");
-      else
-        run.time_steps = *v;
-    }
-  }
+  read_word(in, node, "time_steps", {"published", "fixed"}, run.time_steps);
   if (auto n = node["dt"])
     if (auto v = in.number(n, "run.dt", kPositive)) run.dt = *v;
   if (auto n = node["output_interval"])
@@ -410,6 +418,7 @@ void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
   if (auto n = node["checkpoint_interval"])
     if (auto v = in.integer(n, "run.checkpoint_interval", {}, 1u << 30))
       run.checkpoint_interval = *v;
+  read_word(in, node, "trace_network", {"reference", "full"}, run.trace_network);
 }
 
 const std::vector<std::string> kFaceNames{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
@@ -737,6 +746,7 @@ void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_outpu
   if (with_output) {
     out << YAML::Key << "output_interval" << YAML::Value << c.run.output_interval;
     out << YAML::Key << "checkpoint_interval" << YAML::Value << c.run.checkpoint_interval;
+    out << YAML::Key << "trace_network" << YAML::Value << c.run.trace_network;
   }
   out << YAML::EndMap;
   out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;

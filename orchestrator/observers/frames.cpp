@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "orchestrator/output/vessel_frame.hpp"
+
 namespace angio::orchestrator {
 
 namespace {
@@ -50,14 +52,14 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   write_vtu(dir_ + "/" + mesh_file, time, points_, cells_, point_data, cell_data);
 
   const auto& net = growth.network();
-  const std::vector<double> points(net.points().begin(), net.points().end());
+  const std::vector<double> points(net.points().begin(), net.points().end());  // float32 values, kept exact
   const std::vector<std::uint32_t> segments(net.segments().begin(), net.segments().end());
   const std::size_t n_segments = segments.size() / 2;
   std::vector<VtkArray> segment_data;
   add_if_sized(segment_data, "vessel_id", 1, net.vessel_id(), n_segments);
   add_if_sized(segment_data, "age", 1, net.age(), n_segments);
   add_if_sized(segment_data, "angle_to_x_deg", 1, net.angle_to_x_deg(), n_segments);
-  const std::string vessel_file = "frames/" + frame_name("vessels", index, "vtp");
+  const std::string vessel_file = vessel_frame_file(index);
   write_vtp(dir_ + "/" + vessel_file, time, points, segments, {}, segment_data);
 
   mesh_series_.add(time, mesh_file);
@@ -65,6 +67,8 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   mesh_series_.write();
   vessel_series_.write();
 }
+
+std::string FrameWriter::next_vessel_file() const { return vessel_frame_file(mesh_series_.size()); }
 
 FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh,
                              std::uint32_t output_interval, std::uint32_t steps)

@@ -24,6 +24,8 @@ class FrameWriter {
   // Writes frame `index` at `time` and rewrites mesh.pvd / vessels.pvd.
   void write(double time, const v1::GrowthReply& growth, const v1::MechanicsReply& mechanics);
   std::size_t frames() const { return mesh_series_.size(); }
+  // Where the next write() puts the vessel network, relative to the run directory.
+  std::string next_vessel_file() const;
 
  private:
   std::string dir_;
@@ -45,6 +47,7 @@ class FrameObserver final : public RunObserver {
   bool needs_network(const Step& step) const override;
   void step_completed(const StepResult& result, const StepTimings&) override;
   std::size_t frames() const { return writer_.frames(); }
+  const FrameWriter& writer() const { return writer_; }
 
  private:
   FrameWriter writer_;

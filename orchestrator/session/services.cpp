@@ -1,5 +1,7 @@
 #include "orchestrator/session/services.hpp"
 
+#include "protocol/network_reference.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -87,10 +89,7 @@ void Services::start(const std::string& run_id,
     }
     for (Member* m : {&growth_, &mechanics_}) {
       m->link->connect(context_, run_id);
-      m->link->client().set_observer([this](const protocol::WireEvent& e) {
-        trace_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix,
-                      e.received_unix);
-      });
+      m->link->client().set_observer([this](const protocol::WireEvent& e) { record(e); });
       // Either service dying ends the run, whichever one we are waiting for.
       m->link->client().set_wait_hook([this] {
         growth_.link->check_alive();
@@ -100,6 +99,19 @@ void Services::start(const std::string& run_id,
   } catch (const ServiceFailure& e) {
     start_failed(e);
   }
+}
+
+void Services::record(const protocol::WireEvent& e) {
+  const bool frame_network = e.direction == v1::REPLY && e.envelope->has_growth_reply() &&
+                             e.envelope->growth_reply().has_network() && !network_frame_file_.empty();
+  if (!frame_network || config_.run.trace_network != "reference") {
+    trace_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix, e.received_unix);
+    return;
+  }
+  v1::Envelope slim = *e.envelope;
+  protocol::slim_network(*slim.mutable_growth_reply(), network_frame_file_);
+  network_frame_file_.clear();
+  trace_->write(e.channel, e.direction, slim, e.wire_bytes, e.sent_unix, e.received_unix);
 }
 
 void Services::start_failed(const ServiceFailure& e) const {

@@ -62,6 +62,10 @@ class Services final : public CoupledServices {
   ServiceTime time(Origin service) const { return member(service).time; }
   std::uint32_t last_step() const { return last_step_; }
   const std::string& last_request() const { return last_request_; }
+  // The next GrowthReply's network goes to this frame file (relative to the run directory); a
+  // slim trace (run.trace_network: reference) records the reference instead of the network.
+  // Empty: the network is recorded in full. Holds for one reply.
+  void expect_network_frame(std::string file) { network_frame_file_ = std::move(file); }
   // Of the last GrowthReply received (for the summary of a run that stopped mid-step).
   const v1::GrowthStatistics& last_growth() const { return last_growth_; }
 
@@ -80,6 +84,7 @@ class Services final : public CoupledServices {
   [[noreturn]] void rethrow_call_failure(Member& to) const;
   [[noreturn]] void fail(const Member& from, FailureKind kind, const std::string& what) const;
   [[noreturn]] void start_failed(const ServiceFailure& e) const;
+  void record(const protocol::WireEvent& e);
 
   const RunConfig& config_;
   const geometry::HexMesh& mesh_;
@@ -92,6 +97,7 @@ class Services final : public CoupledServices {
   std::uint32_t last_step_ = 0;
   std::string last_request_ = "init";
   v1::GrowthStatistics last_growth_;
+  std::string network_frame_file_;
 };
 
 }  // namespace angio::orchestrator

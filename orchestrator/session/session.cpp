@@ -63,6 +63,7 @@ class Session final : private StepListener {
   std::unique_ptr<CouplingScheme> scheme_;
   std::vector<std::unique_ptr<RunObserver>> outputs_;  // the built-in observers
   std::vector<RunObserver*> observers_;                // all of them, in notification order
+  const FrameObserver* frames_ = nullptr;              // where a frame's network goes
   SteadyClock::time_point started_ = SteadyClock::now();
   // Where the current step began: the clock and each service's totals.
   SteadyClock::time_point step_began_;
@@ -89,6 +90,7 @@ void Session::register_observers(const SessionOptions& options,
   auto frames = std::make_unique<FrameObserver>(run_dir_.path(), mesh_, config_.run.output_interval,
                                                 static_cast<std::uint32_t>(times_.size()));
   const FrameObserver& frame_count = *frames;
+  frames_ = frames.get();
   own(std::move(frames));
   own(std::make_unique<CheckpointObserver>(
       run_dir_.path(), config_.run.checkpoint_interval,
@@ -180,6 +182,8 @@ void Session::step_started(const Step&) {
 bool Session::needs_network(const Step& step) {
   bool needed = false;
   for (const RunObserver* observer : observers_) needed = observer->needs_network(step) || needed;
+  // A network the frame writer will store is recorded in the trace as a reference to its file.
+  services_.expect_network_frame(frames_->needs_network(step) ? frames_->writer().next_vessel_file() : "");
   return needed;
 }
 

@@ -4,12 +4,15 @@
 //   angio-trace json TRACE [--no-bulk]
 //   angio-trace diff A B [--atol X] [--rtol Y]
 //   angio-trace replay TRACE --endpoint E [--channel mechanics] [--atol X] [--rtol Y]
+//   angio-trace frames TRACE --out DIR [--run-dir RUN]
 // Exit status: 0 success / no difference, 1 a difference or a failed replay, 2 bad usage or input.
+#include <filesystem>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 #include <google/protobuf/text_format.h>
 
+#include "orchestrator/trace_tool/frames_from_trace.hpp"
 #include "orchestrator/trace_tool/replay.hpp"
 #include "orchestrator/trace_tool/trace_inspect.hpp"
 
@@ -88,6 +91,11 @@ int main(int argc, char** argv) {
   auto* diff = app.add_subcommand("diff", "first payload difference between two traces");
   diff->add_option("a", path)->required()->check(CLI::ExistingFile);
   diff->add_option("b", path_b)->required()->check(CLI::ExistingFile);
+  auto* frames = app.add_subcommand("frames", "rebuild the output frames from a trace (and its run's frames)");
+  frames->add_option("trace", path)->required()->check(CLI::ExistingFile);
+  std::string run_dir, out_dir;
+  frames->add_option("--run-dir", run_dir, "where a slim trace's frame files are (default: the trace's folder)");
+  frames->add_option("--out", out_dir, "folder to write the rebuilt frames to")->required();
   auto* rep = app.add_subcommand("replay", "send recorded requests to a service and compare its replies");
   rep->add_option("trace", path)->required()->check(CLI::ExistingFile);
   rep->add_option("--endpoint", endpoint, "the service to replay against (it must be running)")->required();
@@ -124,6 +132,13 @@ int main(int argc, char** argv) {
       }
       std::cout << d.description << "\n";
       return 1;
+    }
+    if (*frames) {
+      if (run_dir.empty()) run_dir = std::filesystem::path(path).parent_path().string();
+      if (run_dir.empty()) run_dir = ".";
+      const std::size_t n = trace_tool::rebuild_frames(t, run_dir, out_dir);
+      std::cout << "rebuilt " << n << " frames in " << out_dir << "\n";
+      return 0;
     }
     if (*rep) {
       zmq::context_t ctx;

@@ -2,6 +2,8 @@
 
 #include <iomanip>
 
+#include "protocol/network_reference.hpp"
+
 namespace angio::trace_tool {
 
 ReplayResult replay(const protocol::Trace& trace, const std::string& channel, protocol::ServiceClient& client,
@@ -29,6 +31,9 @@ ReplayResult replay(const protocol::Trace& trace, const std::string& channel, pr
     }
     if (!recorded_reply) continue;  // the trace ends here (cut off): nothing to compare with
     const v1::Envelope expected = protocol::record_envelope(records[j]);
+    // A slim trace kept the network as a reference (counts, digest): compare the live one so.
+    if (expected.growth_reply().has_network_reference() && reply.has_growth_reply())
+      protocol::slim_network(*reply.mutable_growth_reply(), expected.growth_reply().network_reference().file());
     compare_messages(expected, reply, tol, result.differences);
   }
   return result;

@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <memory>
 #include <thread>
 
@@ -50,6 +52,65 @@ TEST(ReplayE2e, RecordedRealRunReplaysWithZeroDifference) {
     EXPECT_NE(o.text.find("replay matches (atol 0, rtol 0)"), std::string::npos) << o.text;
     EXPECT_EQ(o.text.find("FAILED"), std::string::npos) << o.text;
   }
+  fs::remove_all(dir);
+}
+
+namespace {
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Every file of run/frames (and the two .pvd) against its rebuilt twin, byte for byte.
+void expect_same_frames(const std::string& run, const std::string& rebuilt) {
+  std::size_t compared = 0;
+  for (const auto& entry : fs::directory_iterator(run + "/frames")) {
+    const fs::path twin = fs::path(rebuilt) / "frames" / entry.path().filename();
+    ASSERT_TRUE(fs::exists(twin)) << twin;
+    EXPECT_TRUE(file_bytes(entry.path()) == file_bytes(twin)) << entry.path() << " differs from its rebuilt twin";
+    ++compared;
+  }
+  EXPECT_GE(compared, 4u);
+  for (const char* pvd : {"mesh.pvd", "vessels.pvd"})
+    EXPECT_TRUE(file_bytes(run + "/" + pvd) == file_bytes(rebuilt + "/" + pvd)) << pvd;
+}
+}  // namespace
+
+// A slim trace (the default) keeps each frame's network as a reference to its .vtp: the frames
+// rebuilt from the trace and those files equal the written ones, as do the frames rebuilt from a
+// full trace alone; a frame file that no longer holds the recorded network is refused.
+TEST(ReplayE2e, FramesRebuiltFromSlimAndFullTracesEqualTheWrittenOnes) {
+  const std::string dir = angio::test::make_temp_dir("angio-frames");
+  std::map<std::string, std::uintmax_t> trace_size;
+  for (const std::string mode : {"reference", "full"}) {
+    const std::string run = dir + "/" + mode;
+    const Output r = run_command(std::string(ANGIO_RUN_EXE) + " " + ANGIO_CONFIG_DIR +
+                                 "/small.yaml --quiet --set run.trace_network=" + mode + " --set run.output_dir=" + run);
+    ASSERT_EQ(r.status, 0) << r.text;
+    trace_size[mode] = fs::file_size(run + "/trace.pb");
+    // A full trace stands alone: no run directory given.
+    const std::string run_dir = mode == "full" ? " --run-dir " + dir + "/nowhere" : "";
+    const Output f = run_command(std::string(ANGIO_TRACE_EXE) + " frames " + run + "/trace.pb --out " + run +
+                                 "-rebuilt" + run_dir);
+    ASSERT_EQ(f.status, 0) << f.text;
+    expect_same_frames(run, run + "-rebuilt");
+  }
+  EXPECT_LT(trace_size["reference"], trace_size["full"]);
+  // Both runs wrote the same frames (the trace mode changes the trace only).
+  expect_same_frames(dir + "/reference", dir + "/full");
+
+  // One float changed in a referenced frame: the rebuild names the file and the digest.
+  const fs::path frame = dir + "/reference/frames/vessels_0001.vtp";
+  std::string text = file_bytes(frame);
+  const auto at = text.find("Name=\"Points\"");
+  ASSERT_NE(at, std::string::npos);
+  const auto data = text.find('\n', at) + 40;  // 10 spaces of indent, then past the size header
+  text[data] = text[data] == 'A' ? 'B' : 'A';
+  std::ofstream(frame, std::ios::binary) << text;
+  const Output bad = run_command(std::string(ANGIO_TRACE_EXE) + " frames " + dir + "/reference/trace.pb --out " + dir +
+                                 "/bad");
+  EXPECT_EQ(bad.status, 2) << bad.text;
+  EXPECT_NE(bad.text.find("vessels_0001.vtp: its network differs"), std::string::npos) << bad.text;
   fs::remove_all(dir);
 }
 #else
