@@ -133,7 +133,8 @@ TEST(GrowthService, HomogeneousKinematicsMoveTheNetworkAsFX) {
   for (int i = 0; i < r1.network().points_size() / 3; ++i) {
     const Vec3 x(r1.network().points(3 * i), r1.network().points(3 * i + 1), r1.network().points(3 * i + 2));
     const Vec3 y(r2.network().points(3 * i), r2.network().points(3 * i + 1), r2.network().points(3 * i + 2));
-    ASSERT_LT((y - f * x).norm(), 1e-9);
+    // The wire carries float32 positions: both sides are rounded to 2^-24 relative.
+    ASSERT_LT((y - f * x).norm(), 2.5e-7 * (y.norm() + (f * x).norm()));
   }
   for (int j = 0; j < r2.density_size(); ++j) EXPECT_NEAR(r2.density(j), 3.0 / f.determinant(), 1e-13);
   EXPECT_EQ(r2.fibril_direction_size(), 3 * 29 * 8 * 5);
