@@ -27,6 +27,8 @@ class FrameWriter {
   // A resumed run: counts the frames 0 .. count-1 already on disk into the series (not rewritten),
   // deletes any later frame files, and rewrites mesh.pvd / vessels.pvd.
   void keep_frames(const std::vector<double>& times);
+  // Where the next write() puts the vessel network, relative to the run directory.
+  std::string next_vessel_file() const;
 
  private:
   std::string dir_;
@@ -50,6 +52,7 @@ class FrameObserver final : public RunObserver {
   void step_replayed(const StepResult& result) override;
   void step_completed(const StepResult& result, const StepTimings&) override;
   std::size_t frames() const { return writer_.frames(); }
+  const FrameWriter& writer() const { return writer_; }
 
  private:
   FrameWriter writer_;

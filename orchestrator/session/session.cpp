@@ -72,6 +72,7 @@ class Session final : private StepListener {
   std::vector<RunObserver*> observers_;                // all of them, in notification order
   CheckpointObserver* checkpoints_ = nullptr;          // also written on a signal
   bool stopped_at_step_end_ = false;                   // a signal waited for the step to end
+  const FrameObserver* frames_ = nullptr;              // where a frame's network goes
   SteadyClock::time_point started_ = SteadyClock::now();
   // Where the current step began: the clock and each service's totals.
   SteadyClock::time_point step_began_;
@@ -100,6 +101,7 @@ void Session::register_observers(const SessionOptions& options,
   auto frames = std::make_unique<FrameObserver>(run_dir_.path(), mesh_, config_.run.output_interval,
                                                 static_cast<std::uint32_t>(times_.size()));
   const FrameObserver& frame_count = *frames;
+  frames_ = frames.get();
   own(std::move(frames));
   auto checkpoints = std::make_unique<CheckpointObserver>(
       run_dir_.path(), config_.run.checkpoint_interval,
@@ -234,6 +236,8 @@ void Session::step_started(const Step&) {
 bool Session::needs_network(const Step& step) {
   bool needed = false;
   for (const RunObserver* observer : observers_) needed = observer->needs_network(step) || needed;
+  // A network the frame writer will store is recorded in the trace as a reference to its file.
+  services_.expect_network_frame(frames_->needs_network(step) ? frames_->writer().next_vessel_file() : "");
   return needed;
 }
 
