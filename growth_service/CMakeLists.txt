@@ -6,7 +6,8 @@ add_library(angio_growth
   segment_tracer.cpp
   segment_index.cpp
   alignment.cpp
-  growth_model.cpp)
+  growth_model.cpp
+  released_code_rules.cpp)
 target_include_directories(angio_growth PUBLIC ${PROJECT_SOURCE_DIR})
 # angio::checkpoint: checkpoints are GrowthState messages (serialisation only, no transport).
 target_link_libraries(angio_growth PUBLIC angio::geometry angio::model PRIVATE angio::checkpoint)

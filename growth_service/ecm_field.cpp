@@ -44,8 +44,21 @@ double EcmField::density_at(const std::array<std::uint32_t, 8>& element, const g
   return r;
 }
 
-void EcmField::deform(const std::vector<double>& f, const std::vector<double>& jac, FibrilUpdate mode) {
+Vec3 released_code_fibril(const Mat3& f, const Vec3& theta, int visits) {
+  Vec3 t = theta;
+  for (int k = 0; k < visits; ++k) {
+    const Vec3 next = (f * t).normalized();
+    const Vec3 mean = 0.5 * (t + next);
+    t = k == 0 || !(mean.norm() > 1e-12) ? next : Vec3(mean.normalized());
+  }
+  return t;
+}
+
+void EcmField::deform(const std::vector<double>& f, const std::vector<double>& jac, FibrilUpdate mode,
+                      const std::vector<std::uint8_t>& visits) {
   const std::size_t nn = theta_.size();
+  if (mode == FibrilUpdate::TotalFCompounding && visits.size() != nn)
+    throw std::invalid_argument("EcmField: total_f_compounding needs the adjacent element count of every node");
   if (f.size() != 9 * nn) throw std::invalid_argument("EcmField: deformation_gradient needs 9 values per node");
   if (jac.size() != nn) throw std::invalid_argument("EcmField: jacobian needs 1 value per node");
   for (std::size_t j = 0; j < nn; ++j) {
@@ -57,6 +70,9 @@ void EcmField::deform(const std::vector<double>& f, const std::vector<double>& j
     if (mode == FibrilUpdate::TotalDeformation) {
       theta_[j] = (fj * theta0_[j]).normalized();  // Eq. (22)
       rho_[j] = rho0_[j] / jac[j];                 // mass conservation (the paper's (23) misprints J ρ0)
+    } else if (mode == FibrilUpdate::TotalFCompounding) {
+      theta_[j] = released_code_fibril(fj, theta_[j], visits[j]);
+      rho_[j] = rho0_[j] / jac[j];
     } else {
       const Mat3 inc = fj * previous_f_[j].inverse();
       theta_[j] = (inc * theta_[j]).normalized();

@@ -20,6 +20,12 @@ namespace angio::growth {
 using geometry::Mat3;
 using geometry::Vec3;
 
+// The 2015 code's fibril update at one node: it visits the node once per adjacent element, applies
+// the TOTAL F to the fibril as it stands and keeps the running pairwise average with what the
+// previous visit left, θ ← normalise((θ + normalise(F θ))/2); the first visit sets θ = normalise(F θ).
+// (The code uses each element's own corner F; the nodal average F stands in for all of them.)
+Vec3 released_code_fibril(const Mat3& f, const Vec3& theta, int visits);
+
 class EcmField {
  public:
   EcmField() = default;
@@ -35,8 +41,9 @@ class EcmField {
   double density_at(const std::array<std::uint32_t, 8>& element, const geometry::Hex8Shape& n) const;
 
   // Eqs. (22)-(23) with F, J the total deformation (row-major 9 per node, 1 per node).
+  // `visits` (TotalFCompounding only): elements adjacent to each node, the 2015 code's passes.
   void deform(const std::vector<double>& deformation_gradient, const std::vector<double>& jacobian,
-              FibrilUpdate mode);
+              FibrilUpdate mode, const std::vector<std::uint8_t>& visits = {});
 
   std::size_t node_count() const { return theta_.size(); }
   const std::vector<Vec3>& fibrils() const { return theta_; }

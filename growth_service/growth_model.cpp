@@ -114,6 +114,7 @@ std::uint32_t GrowthModel::add_segment(std::uint32_t a, std::uint32_t b, std::ui
   net_.vessel.push_back(vessel);
   net_.birth.push_back(step_end_);
   net_.can_branch.push_back(1);
+  net_.flags.push_back(0);
   for (const auto& piece : tr.pieces) element_length_[piece.element] += (piece.t1 - piece.t0) * length;
   if (p_.anastomosis_distance > 0) index_.insert(s, vessel, net_.points[a], net_.points[b]);
   return s;
@@ -135,6 +136,7 @@ GrowthModel::Extension GrowthModel::extend(std::uint32_t from, const Vec3& v, st
   if (!tr.exits) {
     out.point = add_point(q, tr.end);
     out.segment = add_segment(from, out.point, vessel, tr, len);
+    if (depth > 0) mark_boundary_segment(out.segment);  // the continuation in a free face
     return out;
   }
   const double inside = tr.t_exit * len;  // Eq. (4): v = v_i + v_o
@@ -142,6 +144,7 @@ GrowthModel::Extension GrowthModel::extend(std::uint32_t from, const Vec3& v, st
     out.point = add_point(tr.exit_point, tr.end);
     out.segment = add_segment(from, out.point, vessel, tr, len);
   }
+  if (depth > 0 || tr.kind == BoundaryKind::Mesh) mark_boundary_segment(out.segment);
   if (tr.kind == BoundaryKind::Mesh) {
     out.stopped = true;
     return out;
@@ -165,6 +168,7 @@ GrowthModel::Extension GrowthModel::extend(std::uint32_t from, const Vec3& v, st
     const TraceResult onface = tracer_->trace(net_.points[start], net_.locations[start], target);
     out.point = add_point(target, {e, clamped});
     out.segment = add_segment(start, out.point, vessel, onface, l);
+    mark_boundary_segment(out.segment);
     return out;
   }
   Extension rest = extend(start, parallel, vessel, depth + 1, tr.normal);
@@ -181,10 +185,14 @@ void GrowthModel::elongate(std::uint32_t i) {
                         scale(ecm_.density_at(conn, n));
   const Vec3 up = net_.direction(tip);
   Vec3 theta = ecm_.fibril_at(conn, n);
+  const int sign = net_.sign(tip);
+  if (p_.fibril_sign_by_tip_end && sign < 0) theta = -theta;  // the 2015 code grows −1 tips along −u
   if (p_.fibril_sign_follows_parent && theta.dot(up) < 0) theta = -theta;  // a fibril is an axis
   const Vec3 u = p_.fibril_weight * theta + p_.parent_weight * up;
   if (!(u.norm() > 0) || !(length > 0)) return;
+  const auto first = std::uint32_t(net_.segments.size());
   const Extension e = extend(x, length * u.normalized(), tip.vessel, 0, Vec3::Zero());
+  orient_new_segments(first, sign);
   Tip& t = net_.tips[i];
   if (e.segment >= 0) {
     net_.tip_at_point[t.point] = -1;
@@ -196,6 +204,7 @@ void GrowthModel::elongate(std::uint32_t i) {
 }
 
 void GrowthModel::branch(std::uint32_t s) {
+  if (p_.branch_as_released_code) return branch_as_released_code(s);
   const auto seg = net_.segments[s];
   // The branch point: either end, at random; the branch leaves the segment through that end.
   const bool at_b = rng_.uniform() < 0.5;
@@ -210,7 +219,10 @@ void GrowthModel::branch(std::uint32_t s) {
                         scale(ecm_.density_at(conn, n));
   if (!(ub.norm() > 0) || !out_dir.allFinite() || !(length > 0)) return;
   const std::uint32_t vessel = net_.vessel[s];
-  const Extension e = extend(node, length * ub.normalized(), vessel, 0, Vec3::Zero());
+  start_branch_tip(extend(node, length * ub.normalized(), vessel, 0, Vec3::Zero()), vessel);
+}
+
+void GrowthModel::start_branch_tip(const Extension& e, std::uint32_t vessel) {
   if (e.segment < 0) return;
   const auto t = std::uint32_t(net_.tips.size());
   net_.tips.push_back({e.point, std::uint32_t(e.segment), vessel,
@@ -234,6 +246,7 @@ std::uint32_t GrowthModel::split(std::uint32_t s, const SegmentHit& hit) {
   net_.vessel.push_back(net_.vessel[s]);
   net_.birth.push_back(net_.birth[s]);
   net_.can_branch.push_back(net_.can_branch[s]);
+  net_.flags.push_back(net_.flags[s]);
   index_.insert(s2, net_.vessel[s2], net_.points[c], net_.points[b]);
   const std::int32_t tb = net_.tip_at_point[b];
   if (tb >= 0 && net_.tips[tb].segment == s) net_.tips[tb].segment = s2;
@@ -241,6 +254,7 @@ std::uint32_t GrowthModel::split(std::uint32_t s, const SegmentHit& hit) {
 }
 
 void GrowthModel::anastomose(std::uint32_t i) {
+  if (p_.anastomosis_to_segment_ends) return anastomose_to_segment_end(i);
   const Tip tip = net_.tips[i];
   const Vec3 p = net_.points[tip.point];
   const auto hit = index_.closest(p, p_.anastomosis_distance, tip.vessel, view());
@@ -295,6 +309,7 @@ void GrowthModel::grow(double t_begin, double t_end) {
   const double s_max = std::max(1.0, scale(0.0));
   for (std::uint32_t s = 0; s < segments_at_start; ++s) {
     if (!net_.can_branch[s]) continue;
+    bool branched = false;
     const double draw = rng_.uniform();
     if (draw < s_max * rate) {
       const auto [a, b] = net_.segments[s];
@@ -302,9 +317,15 @@ void GrowthModel::grow(double t_begin, double t_end) {
       const auto loc = locator_->locate(mid, net_.locations[a].element);
       const double rho = loc ? ecm_.density_at(mesh_.elements[loc->element], geometry::hex8_shape(loc->xi))
                              : ecm_.density_at(mesh_.elements[net_.locations[a].element], shape(a));
-      if (draw < scale(rho) * rate) branch(s);
+      if (draw < scale(rho) * rate) {
+        branch(s);
+        branched = true;
+      }
     }
-    if (steps_ == 0 && s < net_.fragments && rng_.uniform() < p_.initial_branch_probability) branch(s);
+    // The 2015 code tests "draw OR initial flag": one branch at most (initial_branch_or_draw).
+    if (steps_ == 0 && s < net_.fragments && rng_.uniform() < p_.initial_branch_probability &&
+        !(p_.initial_branch_or_draw && branched))
+      branch(s);
   }
 
   // 3. Anastomosis of the tips still active, in tip order.
@@ -345,7 +366,10 @@ void GrowthModel::apply_kinematics(const Kinematics& k) {
                    .determinant();
   }
   EcmField ecm = ecm_;
-  if (!k.deformation_gradient.empty()) ecm.deform(k.deformation_gradient, jac, p_.fibril_update);
+  if (!k.deformation_gradient.empty())
+    ecm.deform(k.deformation_gradient, jac, p_.fibril_update,
+               p_.fibril_update == FibrilUpdate::TotalFCompounding ? adjacent_element_counts(mesh_)
+                                                                  : std::vector<std::uint8_t>{});
   std::vector<double> u = u_;
   if (!k.displacement.empty()) u = k.displacement;
   else if (!du.empty()) for (std::size_t i = 0; i < u.size(); ++i) u[i] += du[i];
@@ -495,6 +519,7 @@ void save_network(const VesselNetwork& net, v1::GrowthState& s) {
     s.add_segment_vessel(net.vessel[k]);
     s.add_segment_birth(net.birth[k]);
     s.add_segment_can_branch(net.can_branch[k]);
+    s.add_segment_flags(net.flags[k]);
   }
   for (const auto& t : net.tips) {
     s.add_tip_point(t.point);
@@ -528,6 +553,7 @@ void load_segments(const v1::GrowthState& s, VesselNetwork& net) {
   require_count(s.segment_points(), 2 * ns, "segment_points");
   require_count(s.segment_birth(), ns, "segment_birth");
   require_count(s.segment_can_branch(), ns, "segment_can_branch");
+  if (s.segment_flags_size() > 0) require_count(s.segment_flags(), ns, "segment_flags");
   checkpoint::require_finite(s.segment_birth(), "segment_birth");
   for (std::size_t k = 0; k < ns; ++k) {
     const std::uint32_t a = s.segment_points(int(2 * k)), b = s.segment_points(int(2 * k + 1));
@@ -536,6 +562,7 @@ void load_segments(const v1::GrowthState& s, VesselNetwork& net) {
     net.vessel.push_back(s.segment_vessel(int(k)));
     net.birth.push_back(s.segment_birth(int(k)));
     net.can_branch.push_back(std::uint8_t(s.segment_can_branch(int(k))));
+    net.flags.push_back(s.segment_flags_size() > 0 ? std::uint8_t(s.segment_flags(int(k))) : std::uint8_t(0));
   }
 }
 

@@ -72,6 +72,9 @@ struct NetworkArrays {
 // restores). CheckpointReply.format is "angio-growth/<version>".
 inline constexpr std::uint32_t kCheckpointVersion = 2;
 
+// Elements sharing each node (1 at a box corner, 8 inside a structured mesh).
+std::vector<std::uint8_t> adjacent_element_counts(const geometry::HexMesh& mesh);
+
 class GrowthModel {
  public:
   GrowthModel(geometry::HexMesh mesh, const std::map<std::string, BoundaryKind>& boundary,
@@ -125,6 +128,13 @@ class GrowthModel {
   void elongate(std::uint32_t tip);
   void branch(std::uint32_t segment);
   void anastomose(std::uint32_t tip);
+  // The 2015 code's variants (released_code_rules.cpp; docs/growth.md, "The released code's rules").
+  void anastomose_to_segment_end(std::uint32_t tip);
+  void branch_as_released_code(std::uint32_t segment);
+  void orient_new_segments(std::uint32_t first, int sign);  // segments [first, end) grown by a tip of `sign`
+  void mark_boundary_segment(std::int64_t segment);         // BCdead: may not branch (when configured)
+  void start_branch_tip(const Extension& e, std::uint32_t vessel);
+  double step_length(std::uint32_t point) const;            // λ[G(t) − G(t − dt)] s_ρ(ρ(x_point))
   std::uint32_t split(std::uint32_t segment, const SegmentHit& hit);
   double scale(double rho) const { return model::density_scale(rho, p_.density_scale); }
   geometry::Hex8Shape shape(std::uint32_t point) const;

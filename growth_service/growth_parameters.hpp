@@ -24,6 +24,7 @@ struct GrowthCurve {
 enum class FibrilUpdate : std::uint8_t {
   TotalDeformation,  // θ = normalise(F θ0), ρ = ρ0/J (Eqs. 22-23)
   Compounding,       // θ ← normalise(F_inc θ), ρ ← ρ/J_inc with F_inc = F_n F_{n-1}^{-1}
+  TotalFCompounding, // θ ← normalise(F θ) once per adjacent element, pairwise averaged; ρ = ρ0/J (2015 code)
 };
 
 // The two kinds of domain boundary of §2.5.
@@ -56,6 +57,12 @@ struct GrowthParameters {
   double alignment_bin_width_deg;
   bool anastomosis_deactivates_target_tip;  // "any active growth tips involved"
   bool construct_boundary_keeps_length;     // false: the new segment is v_∥ itself (Eq. 5)
+  // The 2015 code's rules (all false/true = the model.md default; messages.proto says what each does).
+  bool anastomosis_to_segment_ends;         // node-to-node fusion, anastomosed segments excluded
+  bool fibril_sign_by_tip_end;              // ±θ by the tip's sign (with fibril_sign_follows_parent false)
+  bool branch_as_released_code;             // θ at node 1, weighted u, random sign
+  bool initial_branch_or_draw;              // step 1: at most one branch per initial fragment
+  bool boundary_segments_can_branch;        // false: BCdead segments never branch
   bool operator==(const GrowthParameters&) const = default;
 };
 

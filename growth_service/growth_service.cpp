@@ -47,11 +47,18 @@ GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
   p.anastomosis_distance = c.anastomosis_distance();
   p.vessel_radius = c.vessel_radius();
   p.wall_stopped_tips_keep_stress = c.wall_stopped_tips_keep_stress();
-  p.fibril_update = c.fibril_update() == v1::COMPOUNDING ? FibrilUpdate::Compounding : FibrilUpdate::TotalDeformation;
+  p.fibril_update = c.fibril_update() == v1::COMPOUNDING           ? FibrilUpdate::Compounding
+                    : c.fibril_update() == v1::TOTAL_F_COMPOUNDING ? FibrilUpdate::TotalFCompounding
+                                                                    : FibrilUpdate::TotalDeformation;
   for (int i = 0; i < 6; ++i) p.alignment_region[i] = c.alignment_region(i);
   p.alignment_bin_width_deg = c.alignment_bin_width_deg();
   p.anastomosis_deactivates_target_tip = c.anastomosis_deactivates_target_tip();
   p.construct_boundary_keeps_length = c.construct_boundary_keeps_length();
+  p.anastomosis_to_segment_ends = c.anastomosis_to_segment_ends();
+  p.fibril_sign_by_tip_end = c.fibril_sign_by_tip_end();
+  p.branch_as_released_code = c.branch_as_released_code();
+  p.initial_branch_or_draw = c.initial_branch_or_draw();
+  p.boundary_segments_can_branch = c.boundary_segments_can_branch();
   return p;
 }
 

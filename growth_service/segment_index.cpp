@@ -98,6 +98,33 @@ std::optional<SegmentHit> SegmentIndex::closest(const Vec3& p, double radius, st
   return to_hit(best, p, view);
 }
 
+std::optional<EndHit> SegmentIndex::closest_end(const Vec3& p, double radius, std::uint32_t vessel,
+                                                const SegmentView& view, const std::vector<std::uint8_t>& flags,
+                                                std::uint8_t excluded) const {
+  if (!p.allFinite()) return std::nullopt;
+  const auto lo = cell_of(p - Vec3::Constant(radius)), hi = cell_of(p + Vec3::Constant(radius));
+  const double r2 = radius * radius;
+  std::optional<EndHit> best;
+  double best_d2 = 0;
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i)
+        for (std::int32_t n = head_[flat(i, j, k)]; n >= 0; n = entries_[n].next) {
+          const Entry& en = entries_[n];
+          if (en.vessel == vessel || (flags[en.segment] & excluded)) continue;
+          for (int end = 0; end < 2; ++end) {
+            const double d2 = (p - (*view.points)[(*view.segments)[en.segment][end]]).squaredNorm();
+            if (d2 > r2) continue;
+            const bool better = !best || d2 < best_d2 ||
+                                (d2 == best_d2 && (en.segment < best->segment ||
+                                                   (en.segment == best->segment && end < best->end)));
+            if (better) best = EndHit{en.segment, end, 0.0}, best_d2 = d2;
+          }
+        }
+  if (best) best->distance = std::sqrt(best_d2);
+  return best;
+}
+
 std::optional<SegmentHit> closest_brute_force(const Vec3& p, double radius, std::uint32_t vessel,
                                               const SegmentView& view) {
   const double r2 = radius * radius;

@@ -29,6 +29,15 @@ struct SegmentHit {
 // Closest point of segment [a, b] to p (a degenerate segment gives a).
 SegmentHit closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b, std::uint32_t id);
 
+// The 2015 code's node-to-node fusion: the closest END NODE (within radius) of a segment of
+// another vessel whose flag has none of the bits `excluded`; ties go to the lowest segment id, then
+// to end 0.
+struct EndHit {
+  std::uint32_t segment;
+  int end;  // 0 or 1: segments[segment][end]
+  double distance;
+};
+
 // The plain arrays the queries read (the network's own storage).
 struct SegmentView {
   const std::vector<Vec3>* points;
@@ -47,6 +56,8 @@ class SegmentIndex {
   // The closest segment whose vessel differs from `vessel`, with distance <= radius; ties go to
   // the lowest segment id, so the answer does not depend on insertion order.
   std::optional<SegmentHit> closest(const Vec3& p, double radius, std::uint32_t vessel, const SegmentView& view) const;
+  std::optional<EndHit> closest_end(const Vec3& p, double radius, std::uint32_t vessel, const SegmentView& view,
+                                    const std::vector<std::uint8_t>& flags, std::uint8_t excluded) const;
   std::size_t entries() const { return entries_.size(); }
 
  private:

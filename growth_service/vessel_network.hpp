@@ -25,6 +25,12 @@ struct Tip {
   TipState state = TipState::Active;
 };
 
+// Segment flags for the 2015 code's rules (docs/growth.md, "The released code's rules").
+// kReversed: the code's node 0 → node 1 runs b → a, i.e. the segment was grown by a tip of sign −1
+// (a fragment's start end and its descendants, or a −1 branch). kAnastomosed: the segment took
+// part in an anastomosis (the code's anast flag; it is no longer a fusion target).
+inline constexpr std::uint8_t kReversed = 1, kAnastomosed = 2;
+
 struct VesselNetwork {
   std::vector<Vec3> points;                          // current configuration
   std::vector<geometry::PointLocation> locations;    // element and ξ of each point (material)
@@ -32,6 +38,7 @@ struct VesselNetwork {
   std::vector<std::uint32_t> vessel;                 // per segment
   std::vector<double> birth;                         // per segment, day it was grown
   std::vector<std::uint8_t> can_branch;              // per segment
+  std::vector<std::uint8_t> flags;                   // per segment, kReversed | kAnastomosed
   std::vector<Tip> tips;
   std::vector<std::int32_t> tip_at_point;            // per point: tip index or -1
   std::uint32_t fragments = 0;                       // segments [0, fragments) are the seeds
@@ -45,6 +52,9 @@ struct VesselNetwork {
     const double n = d.norm();
     return n > 0 ? Vec3(d / n) : Vec3::Zero();
   }
+  // The code's node 1 of a segment (its +1 end) and the sign of a tip: +1 at its segment's node 1.
+  std::uint32_t node1(std::uint32_t s) const { return flags[s] & kReversed ? segments[s][0] : segments[s][1]; }
+  int sign(const Tip& t) const { return t.point == node1(t.segment) ? 1 : -1; }
 };
 
 }  // namespace angio::growth

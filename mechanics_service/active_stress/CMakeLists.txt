@@ -1,5 +1,5 @@
 # Active sprout stress field (Eq. 8-9): owned by the active-stress work; see the header.
-add_library(angio_active_stress sprout_stress_field.cpp)
+add_library(angio_active_stress sprout_stress_field.cpp symmetry_sources.cpp)
 target_include_directories(angio_active_stress PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_active_stress PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 # The hot loop must vectorise: sqrt of sums of squares needs no errno, and masked (r → 0) lanes

@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include "angiocosim/v1/checkpoint.pb.h"
+#include "mechanics_service/active_stress/symmetry_sources.hpp"
 #include "mechanics_service/fe/nodal_fields.hpp"
 #include "protocol/checkpoint_blob.hpp"
 
@@ -193,7 +194,11 @@ std::unique_ptr<LinearisedActiveStress> GelModel::active_stress(const SolveLoads
   const auto t0 = std::chrono::steady_clock::now();
   SproutStressParameters fp = ap.field;
   fp.mirror_planes = ap.symmetry_images ? setup_.mirror_planes : std::vector<MirrorPlane>{};
-  auto field = factory(loads.sprouts, fp);
+  const bool model_rules = ap.image_rule == SymmetryImageRule::Reflection && !ap.forward_fan;
+  const FieldSources sources =
+      model_rules ? FieldSources{} : field_sources(loads.sprouts, fp.mirror_planes, ap.image_rule, ap.forward_fan);
+  if (!model_rules) fp.mirror_planes = sources.planes;
+  auto field = factory(model_rules ? loads.sprouts : sources.sprouts, fp);
   times.active_stress += seconds_since(t0);
   if (!field) return nullptr;
   return std::make_unique<LinearisedActiveStress>(std::move(field),

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "geometry/hex_mesh.hpp"
+#include "mechanics_service/active_stress/symmetry_sources.hpp"
 #include "mechanics_service/fe/active_stress_source.hpp"
 #include "mechanics_service/fe/dirichlet.hpp"
 #include "mechanics_service/materials/maxwell_viscoelastic.hpp"
@@ -48,6 +49,8 @@ struct ActiveStressParameters {
   bool time_ramp = true;           // S(t)
   std::array<double, 4> ramp{-0.004, 1.0081, 3.0, 0.5436};
   bool symmetry_images = true;
+  SymmetryImageRule image_rule = SymmetryImageRule::Reflection;  // the 2015 code: TranslationUnflipped
+  bool forward_fan = false;                                      // the 2015 code: true
   model::DensityScaleParameters density_scale;
   bool operator==(const ActiveStressParameters&) const = default;
 };

@@ -37,6 +37,9 @@ ActiveStressParameters active_stress(const v1::ActiveStress& a) {
   p.field.angular_exponent = a.angular_exponent();
   p.field.cutoff_radius = a.cutoff_radius();
   p.symmetry_images = a.symmetry_images();
+  p.image_rule = a.symmetry_image_rule() == v1::TRANSLATION_UNFLIPPED ? SymmetryImageRule::TranslationUnflipped
+                                                                     : SymmetryImageRule::Reflection;
+  p.forward_fan = a.forward_fan();
   p.time_ramp = a.time_ramp();
   for (int i = 0; i < 4 && i < a.ramp_size(); ++i) p.ramp[i] = a.ramp(i);
   p.density_scale = density_scale(a.density_scale());

@@ -245,7 +245,7 @@ TEST_F(ConfigTest, RunIdFollowsPhysicsNotOutputDir) {
 TEST_F(ConfigTest, ShippedConfigsAreValid) {
   LoadOptions o;
   o.program_dir = dir_.string();
-  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml", "square_gel.yaml"}) {
+  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml", "square_gel.yaml", "lac_angiofe2015.yaml"}) {
     const std::string p = std::string(ANGIO_CONFIG_DIR) + "/" + name;
     RunConfig c;
     ASSERT_NO_THROW(c = load_config(p, o)) << p;
@@ -254,6 +254,50 @@ TEST_F(ConfigTest, ShippedConfigsAreValid) {
       EXPECT_EQ(step_times(c.run).size(), 46u);
     }
   }
+}
+
+// The reference-code profile is lac.yaml with every released-code rule switched, and nothing else
+// (docs/validation.md, "Reference-code profile").
+TEST_F(ConfigTest, ReferenceCodeProfileSwitchesTheReleasedCodesRulesAndNothingElse) {
+  LoadOptions o;
+  o.program_dir = dir_.string();
+  RunConfig lac = load_config(std::string(ANGIO_CONFIG_DIR) + "/lac.yaml", o);
+  RunConfig code = load_config(std::string(ANGIO_CONFIG_DIR) + "/lac_angiofe2015.yaml", o);
+  EXPECT_EQ(code.density_scale.mode(), v1::RELEASED_CODE);
+  auto& g = code.growth;
+  EXPECT_EQ(g.anastomosis_distance(), 5.0);
+  EXPECT_TRUE(g.anastomosis_to_segment_ends());
+  EXPECT_FALSE(g.fibril_sign_follows_parent());
+  EXPECT_TRUE(g.fibril_sign_by_tip_end());
+  EXPECT_TRUE(g.branch_as_released_code());
+  EXPECT_TRUE(g.initial_branch_or_draw());
+  EXPECT_FALSE(g.boundary_segments_can_branch());
+  EXPECT_EQ(g.fibril_update(), v1::TOTAL_F_COMPOUNDING);
+  auto& a = *code.mechanics.mutable_active_stress();
+  EXPECT_EQ(a.symmetry_image_rule(), v1::TRANSLATION_UNFLIPPED);
+  EXPECT_TRUE(a.forward_fan());
+  // Put the model's values back: then the sections equal lac.yaml's.
+  const auto& m = lac.growth;
+  g.set_anastomosis_distance(m.anastomosis_distance());
+  g.set_anastomosis_to_segment_ends(m.anastomosis_to_segment_ends());
+  g.set_fibril_sign_follows_parent(m.fibril_sign_follows_parent());
+  g.set_fibril_sign_by_tip_end(m.fibril_sign_by_tip_end());
+  g.set_branch_as_released_code(m.branch_as_released_code());
+  g.set_initial_branch_or_draw(m.initial_branch_or_draw());
+  g.set_boundary_segments_can_branch(m.boundary_segments_can_branch());
+  g.set_fibril_update(m.fibril_update());
+  a.set_symmetry_image_rule(lac.mechanics.active_stress().symmetry_image_rule());
+  a.set_forward_fan(lac.mechanics.active_stress().forward_fan());
+  code.density_scale.set_mode(lac.density_scale.mode());
+  for (RunConfig* c : {&lac, &code}) {  // the sections as written, and the copies of density_scale
+    c->growth.clear_config_yaml();
+    c->mechanics.clear_config_yaml();
+    c->growth.clear_density_scale();
+    c->mechanics.mutable_active_stress()->clear_density_scale();
+  }
+  EXPECT_EQ(code.growth.SerializeAsString(), lac.growth.SerializeAsString());
+  EXPECT_EQ(code.mechanics.SerializeAsString(), lac.mechanics.SerializeAsString());
+  EXPECT_EQ(code.density_scale.SerializeAsString(), lac.density_scale.SerializeAsString());
 }
 
 }  // namespace
