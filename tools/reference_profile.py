@@ -61,7 +61,7 @@ def fmt(v):
         return f"{v:,.0f}"
     if abs(v) >= 100:
         return f"{v:.0f}"
-    return f"{v:.4f}" if abs(v) < 1 else f"{v:.1f}"
+    return f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
 
 
 def load_case(out, case, seeds):
@@ -81,6 +81,8 @@ def table(case, runs, ref):
         day = float(ref[step]["day"])
         for label, ours, theirs in QUANTITIES:
             values = [float(r[step][ours]) for r in runs.values()]
+            if not any(values):  # growth alone: no contraction
+                continue
             b = band(values)
             r = float(ref[step][theirs])
             inside = "yes" if b["lo"] <= r <= b["hi"] else ("above band" if r > b["hi"] else "below band")
@@ -93,7 +95,8 @@ def figure(cases, ref):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(4.2 * len(QUANTITIES), 3.8))
+    fig, grid = plt.subplots(2, 3, figsize=(13, 7.5))
+    axes = grid.flat
     steps = sorted(s for s in ref if s > 0)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, (label, ours, theirs) in zip(axes, QUANTITIES):
@@ -102,13 +105,22 @@ def figure(cases, ref):
         for k, (case, runs) in enumerate(cases.items()):
             for i, stats in enumerate(runs.values()):
                 rows = [stats[s] for s in sorted(stats) if s > 0]
+                if not any(float(r[ours]) for r in rows):
+                    continue
                 ax.plot([float(r["time"]) for r in rows], [float(r[ours]) for r in rows], "-", lw=0.9,
                         color=colours[k % len(colours)], alpha=0.8, label=case if i == 0 else None)
         for s in STEPS:
             ax.axvline(float(ref[s]["day"]), color="0.8", lw=0.8, zorder=0)
         ax.set_xlabel("day")
         ax.set_title(label)
-    axes[0].legend(fontsize=7)
+    handles, labels = [], []
+    for ax in grid.flat[: len(QUANTITIES)]:
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            if l not in labels:
+                handles.append(h), labels.append(l)
+    grid.flat[-1].axis("off")
+    grid.flat[-1].legend(handles, labels, loc="center", fontsize=9,
+                         title="LAC to day 3.78; thin lines: one seed each")
     fig.tight_layout()
     os.makedirs(os.path.dirname(FIGURE), exist_ok=True)
     fig.savefig(FIGURE, dpi=110)
