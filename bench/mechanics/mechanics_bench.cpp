@@ -1,5 +1,5 @@
 // Mechanics solve benchmark: prints markdown tables for docs/mechanics.md ("Performance").
-//   mechanics_bench [--quick]
+//   mechanics_bench [--quick | --solvers | --no-solvers | --accuracy | --scaling]
 // Each solve is the first loaded solve after the no-load one (or, for the steady-state rows, the
 // k-th loaded solve of a sequence with the same sprouts, t advancing by Δt = 3 h per solve as in a
 // run), on the LAC 1/8 gel with the model's materials (320-point fibre rule, τ/Δt = 1e-4),
@@ -11,36 +11,21 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <utility>
 
 #include <omp.h>
 
 #include "mechanics_service/backend/finite_strain_backend.hpp"
 #include "mechanics_service/fe/sprout_field_source.hpp"
+#include "lac_bench_setup.hpp"
 
 using namespace angio::mechanics;
+using angio::mechanics::bench::lac;
+using angio::mechanics::bench::sprouts;
 
 namespace {
 
-MechanicsSetup lac(std::array<int, 3> n) {
-  MechanicsSetup s;
-  s.mesh = angio::geometry::make_box_mesh({0, 0, 0}, {10250, 2750, 1500}, n);
-  s.faces = {{"x_max", FaceConstraint::symmetry}, {"y_max", FaceConstraint::symmetry},
-             {"z_max", FaceConstraint::symmetry}, {"x_min", FaceConstraint::fixed}};
-  s.mirror_planes = {{0, 10250}, {1, 2750}, {2, 1500}};
-  return s;
-}
 
-std::vector<Sprout> sprouts(std::size_t n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> g;
-  std::vector<Sprout> s(n);
-  for (auto& sp : s) {
-    sp.position = Vec3(10250 * u(rng), 2750 * u(rng), 1500 * u(rng));
-    sp.direction = Vec3(g(rng), g(rng), g(rng)).normalized();
-  }
-  return s;
-}
 
 struct Run {
   MechanicsResult r;
@@ -87,9 +72,53 @@ void row(const char* mesh, const char* which, std::size_t elements, std::size_t 
               t.assembly, t.factorisation, t.linear_solve, x.seconds, x.cpu_seconds);
 }
 
+// Least-squares slope of log t against log n: the exponent p of t ∝ n^p.
+double fitted_exponent(const std::vector<std::pair<double, double>>& nt) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& [n, t] : nt) {
+    const double x = std::log(n), y = std::log(t);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double k = double(nt.size());
+  return (k * sxy - sx * sy) / (k * sxx - sx * sx);
+}
+
+// Time per solve against elements (5,000 sprouts) and against sprouts (784 elements): solve 2 of a
+// sequence, the first warm-started one (what a run repeats), protocol defaults, AUTO solver.
+void scaling_table() {
+  std::printf("### Scaling: time per warm-started solve (solve 2), protocol defaults, AUTO linear solver\n\n");
+  std::printf("| elements | sprouts | Newton its | linear solver | active stress | assembly | factorisation | solve | total wall | total CPU |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  auto one = [](std::array<int, 3> n, std::size_t ns) {
+    const Run x = run(n, ns, 0, 320, LinearSolverKind::automatic, true, true, 2, true);
+    const auto& t = x.r.times;
+    std::printf("| %d | %zu | %d | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", n[0] * n[1] * n[2], ns,
+                x.r.report.newton_iterations, x.r.report.linear_solver.c_str(), t.active_stress, t.assembly,
+                t.factorisation, t.linear_solve, x.seconds, x.cpu_seconds);
+    std::fflush(stdout);
+    return x;
+  };
+  std::vector<std::pair<double, double>> by_elements, by_elements_cpu, by_sprouts, by_sprouts_cpu;
+  for (const auto& n : {std::array<int, 3>{28, 7, 4}, {56, 14, 4}, {56, 14, 8}, {112, 28, 8}}) {
+    const Run x = one(n, 5000);
+    by_elements.push_back({double(n[0] * n[1] * n[2]), x.seconds});
+    by_elements_cpu.push_back({double(n[0] * n[1] * n[2]), x.cpu_seconds});
+    if (n[0] == 28) by_sprouts.push_back({5000.0, x.seconds}), by_sprouts_cpu.push_back({5000.0, x.cpu_seconds});
+  }
+  for (std::size_t ns : {20000u, 80000u}) {
+    const Run x = one({28, 7, 4}, ns);
+    by_sprouts.push_back({double(ns), x.seconds});
+    by_sprouts_cpu.push_back({double(ns), x.cpu_seconds});
+  }
+  std::printf("\nfitted exponents (least squares of log t): elements %.2f wall / %.2f CPU, sprouts %.2f wall / %.2f CPU\n",
+              fitted_exponent(by_elements), fitted_exponent(by_elements_cpu), fitted_exponent(by_sprouts),
+              fitted_exponent(by_sprouts_cpu));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--scaling") == 0) return scaling_table(), 0;
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const bool solvers_only = argc > 1 && std::strcmp(argv[1], "--solvers") == 0;
   const bool skip_solvers = argc > 1 && std::strcmp(argv[1], "--no-solvers") == 0;

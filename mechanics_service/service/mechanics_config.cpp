@@ -26,6 +26,8 @@ LinearSolverKind linear_solver(v1::LinearSolver s) {
     case v1::CHOLMOD: return LinearSolverKind::cholmod;
     case v1::UMFPACK: return LinearSolverKind::umfpack;
     case v1::LDLT: return LinearSolverKind::ldlt;
+    case v1::BICGSTAB: return LinearSolverKind::bicgstab;
+    case v1::SPARSE_LU: return LinearSolverKind::sparse_lu;
     default: return LinearSolverKind::automatic;  // AUTO or unspecified
   }
 }

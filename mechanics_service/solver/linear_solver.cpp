@@ -1,6 +1,7 @@
 #include "mechanics_service/solver/linear_solver.hpp"
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
@@ -9,20 +10,60 @@
 namespace angio::mechanics {
 
 using SpMat = Eigen::SparseMatrix<double>;
+using Cholesky = Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>;
+
+namespace {
+
+// BiCGSTAB's preconditioner: the kept CHOLMOD factorisation of the symmetric part of K, set by
+// the owner after each factorisation (Eigen's compute() hooks are then no-ops).
+struct SymmetricPartPreconditioner {
+  using StorageIndex = int;
+  const Cholesky* factor = nullptr;
+  SymmetricPartPreconditioner() = default;
+  template <class M> explicit SymmetricPartPreconditioner(const M&) {}
+  template <class M> SymmetricPartPreconditioner& analyzePattern(const M&) { return *this; }
+  template <class M> SymmetricPartPreconditioner& factorize(const M&) { return *this; }
+  template <class M> SymmetricPartPreconditioner& compute(const M&) { return *this; }
+  template <class V> Eigen::VectorXd solve(const V& b) const { return factor->solve(Eigen::VectorXd(b)); }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+};
+
+}  // namespace
 
 struct LinearSolver::Impl {
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> cholmod;
   Eigen::UmfPackLU<SpMat> umfpack;
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower> ldlt;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
-  bool cholmod_analysed = false, umfpack_analysed = false, ldlt_analysed = false, lu_analysed = false;
-  enum { none, use_cholmod, use_umfpack, use_ldlt, use_lu } active = none;
+  Cholesky symmetric_part_factor;  // BiCGSTAB's preconditioner
+  Eigen::BiCGSTAB<SpMat, SymmetricPartPreconditioner> bicgstab;
+  bool cholmod_analysed = false, umfpack_analysed = false, ldlt_analysed = false, lu_analysed = false,
+       symmetric_part_analysed = false;
+  enum { none, use_cholmod, use_umfpack, use_ldlt, use_lu, use_bicgstab } active = none;
   SpMat symmetric_part;
+  const SpMat* k = nullptr;  // the K BiCGSTAB solves (for its SparseLU fallback)
 };
 
 LinearSolver::LinearSolver(LinearSolverKind kind) : impl_(std::make_unique<Impl>()), kind_(kind) {
   // A failed Cholesky is an expected event (AUTO falls back and reports it): keep CHOLMOD quiet.
   impl_->cholmod.cholmod().print = 0;
+  impl_->symmetric_part_factor.cholmod().print = 0;
+  impl_->bicgstab.setTolerance(kKrylovTolerance);
+  impl_->bicgstab.setMaxIterations(kKrylovMaxIterations);
+}
+
+// CHOLMOD of ½(K + Kᵀ) as BiCGSTAB's preconditioner; false when it is not positive definite.
+bool LinearSolver::factorize_krylov(const SpMat& k) {
+  Impl& m = *impl_;
+  m.symmetric_part = 0.5 * (k + SpMat(k.transpose()));
+  if (!m.symmetric_part_analysed)
+    m.symmetric_part_factor.analyzePattern(m.symmetric_part), m.symmetric_part_analysed = true;
+  m.symmetric_part_factor.factorize(m.symmetric_part);
+  if (m.symmetric_part_factor.info() != Eigen::Success) return false;
+  m.bicgstab.compute(k);
+  m.bicgstab.preconditioner().factor = &m.symmetric_part_factor;
+  m.k = &k;
+  return true;
 }
 LinearSolver::~LinearSolver() = default;
 
@@ -61,6 +102,8 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
       if (symmetric) {
         if (try_cholmod()) return m.active = Impl::use_cholmod, method_ = "cholmod", true;
         if (try_lu()) return m.active = Impl::use_lu, method_ = "eigen sparse lu (cholmod failed: not SPD)", true;
+      } else if (k.rows() > kDirectLuEquations && factorize_krylov(k)) {
+        return m.active = Impl::use_bicgstab, method_ = "bicgstab, cholmod of the symmetric part", true;
       } else if (try_lu()) {
         return m.active = Impl::use_lu, method_ = "eigen sparse lu (non-symmetric tangent)", true;
       }
@@ -78,13 +121,33 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
     case LinearSolverKind::sparse_lu:
       if (try_lu()) return m.active = Impl::use_lu, method_ = "eigen sparse lu", true;
       break;
+    case LinearSolverKind::bicgstab:
+      if (symmetric && try_cholmod()) return m.active = Impl::use_cholmod, method_ = "cholmod (symmetric tangent)", true;
+      if (factorize_krylov(k)) return m.active = Impl::use_bicgstab, method_ = "bicgstab, cholmod of the symmetric part", true;
+      if (try_lu()) return m.active = Impl::use_lu, method_ = "eigen sparse lu (symmetric part not SPD)", true;
+      break;
   }
   m.active = Impl::none;
   method_ = "factorisation failed (singular tangent)";
   return false;
 }
 
-Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs) const {
+Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs) {
+  Impl& m = *impl_;
+  if (m.active == Impl::use_bicgstab) {
+    Eigen::VectorXd x = m.bicgstab.solve(rhs);
+    if (m.bicgstab.info() == Eigen::Success) return x;
+    // Not converged (or broke down): the exact LU of the same K instead.
+    if (!m.lu_analysed) m.lu.analyzePattern(*m.k), m.lu_analysed = true;
+    m.lu.factorize(*m.k);
+    if (m.lu.info() != Eigen::Success) {
+      m.active = Impl::none;
+      method_ = "bicgstab did not converge and sparse lu failed (singular tangent)";
+      return Eigen::VectorXd::Constant(rhs.size(), std::numeric_limits<double>::quiet_NaN());
+    }
+    m.active = Impl::use_lu;
+    method_ = "eigen sparse lu (bicgstab did not converge in " + std::to_string(kKrylovMaxIterations) + " iterations)";
+  }
   switch (impl_->active) {
     case Impl::use_cholmod: return impl_->cholmod.solve(rhs);
     case Impl::use_umfpack: return impl_->umfpack.solve(rhs);

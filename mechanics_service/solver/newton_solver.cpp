@@ -49,6 +49,7 @@ bool NewtonSolver::step(NonlinearProblem& problem, Eigen::VectorXd& x, double lo
     t0 = std::chrono::steady_clock::now();
     const Eigen::VectorXd dx = linear_.solve(-r);
     rep.solve_seconds += since(t0);
+    rep.linear_solver = linear_.method();  // a Krylov solve may have fallen back to LU
     if (!dx.allFinite()) return fail("linear solve produced non-finite values", ev);
     const double energy = std::abs(dx.dot(r));
     if (it == 1) energy0 = energy;

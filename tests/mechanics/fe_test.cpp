@@ -570,3 +570,36 @@ TEST(Backend, SmallStrainAndNoMechanicsBackends) {
   EXPECT_EQ(rn.jacobian[0], 1.0);
   EXPECT_EQ(rn.deformation_gradient[4], 1.0);
 }
+
+// BiCGSTAB preconditioned by CHOLMOD of the symmetric part (AUTO's choice for large
+// non-symmetric tangents) solves a non-symmetric system as accurately as the direct LU, and AUTO
+// picks it only above kDirectLuEquations unknowns.
+TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
+  auto system = [](int n) {
+    // A 1D Laplacian (SPD) plus a small skew part: the structure of the loaded tangent.
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < n; ++i) {
+      t.emplace_back(i, i, 2.5);
+      if (i + 1 < n) t.emplace_back(i, i + 1, -1.0 + 0.05), t.emplace_back(i + 1, i, -1.0 - 0.05);
+    }
+    Eigen::SparseMatrix<double> k(n, n);
+    k.setFromTriplets(t.begin(), t.end());
+    k.makeCompressed();
+    return k;
+  };
+  for (int n : {200, int(kDirectLuEquations) + 1}) {
+    const auto k = system(n);
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1, 1).array().sin();
+    LinearSolver lu(LinearSolverKind::sparse_lu), krylov(LinearSolverKind::bicgstab), automatic(LinearSolverKind::automatic);
+    ASSERT_TRUE(lu.factorize(k, false));
+    ASSERT_TRUE(krylov.factorize(k, false));
+    ASSERT_TRUE(automatic.factorize(k, false));
+    const Eigen::VectorXd x_lu = lu.solve(b), x_krylov = krylov.solve(b);
+    EXPECT_EQ(krylov.method(), "bicgstab, cholmod of the symmetric part");
+    EXPECT_LT((k * x_krylov - b).norm() / b.norm(), 1e-11);
+    EXPECT_LT((x_krylov - x_lu).norm() / x_lu.norm(), 1e-10);
+    automatic.solve(b);
+    EXPECT_EQ(automatic.method(), n > kDirectLuEquations ? "bicgstab, cholmod of the symmetric part"
+                                                           : "eigen sparse lu (non-symmetric tangent)");
+  }
+}
