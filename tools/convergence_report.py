@@ -152,6 +152,8 @@ def plot(result, level_key, metrics, path):
             ax.errorbar(s["levels"], [b["mean"] for b in bands], yerr=[b["ci95"] for b in bands],
                         marker="o", capsize=4, label=series or m)
         ax.set_xscale("log", base=2)
+        levels = sorted({lv for s in result.values() for lv in s["levels"]})
+        ax.set_xticks(levels, [str(lv) for lv in levels])
         ax.set_xlabel(level_key)
         ax.set_ylabel(f"{m} at the last step (mean, 95 % interval)")
         ax.grid(alpha=0.3)
