@@ -34,6 +34,7 @@ user can run), and OUT/predictions.png. Exit 1 when it does not converge within 
 or a run fails (the report then says so and no calibrated config is written).
 """
 import argparse
+import csv
 import json
 import math
 import os
@@ -130,7 +131,6 @@ def run_study(study_file, out, passthrough):
 
 def per_seed(out, case, metric):
     """The metric of every seed of one case, from the study's results.csv."""
-    import csv
     with open(os.path.join(out, "results.csv")) as f:
         rows = [r for r in csv.DictReader(f) if r["case"] == case]
     return {int(r["seed"]): float(r[metric]) for r in rows if r["status"] == "completed" and r[metric]}
