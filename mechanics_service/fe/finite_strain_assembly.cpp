@@ -132,21 +132,28 @@ AssemblyEvaluation FiniteStrainAssembly::evaluate(const std::vector<double>& u, 
       jmin = std::min(jmin, j);
       if (!(j > 0)) continue;  // reported through min_j; no stress at an inverted point
       FirstPiolaPoint p;
-      add_passive_first_piola(f, passive_response(f, e, q, with_tangent), with_tangent, p);
+      const MaterialPoint passive = passive_response(f, e, q, with_tangent);
+      add_passive_first_piola(f, passive, with_tangent, p);
+      // |P| before cancellation, the roundoff scale of this point's forces: |F| |S| for the
+      // passive terms (P = F S), plus |P_A|.
+      Mat3 p_scale = f.cwiseAbs() * from_voigt(passive.scale);
       const std::size_t gp = kGaussPoints * e + q;
       if (active) {
         const double c = load_factor * active_scale_[gp];
         const StressSample& s = samples_[gp];
+        const Mat3 p_passive = p.stress;
         add_active_first_piola(f, c * s.stress, {c * s.gradient[0], c * s.gradient[1], c * s.gradient[2]},
                                with_tangent, p);
+        p_scale += (p.stress - p_passive).cwiseAbs();
       }
       const double w = ref.weight[q];
       // R_ai = Σ_J P_iJ G_aJ w
       const Eigen::Matrix<double, 8, 3> ra = g * p.stress.transpose() * w;
+      const Eigen::Matrix<double, 8, 3> ma = g.cwiseAbs() * p_scale.transpose() * w;
       for (int a = 0; a < 8; ++a)
         for (int i = 0; i < 3; ++i) {
           r(3 * a + i) += ra(a, i);
-          m(3 * a + i) += std::abs(ra(a, i));
+          m(3 * a + i) += ma(a, i);
         }
       if (!with_tangent) continue;
       // K_(ai)(bk) = Σ_JL G_aJ A_(iJ)(kL) G_bL w + Σ_J G_aJ D_(iJ)k N_b w

@@ -26,7 +26,7 @@ using ElementVector = Eigen::Matrix<double, 24, 1>;
 
 struct AssemblyEvaluation {
   Eigen::VectorXd residual;        // 3 per node, all dofs (constrained ones included)
-  Eigen::VectorXd magnitude;       // Σ |element contributions| per dof: the roundoff scale
+  Eigen::VectorXd magnitude;       // Σ |terms| per dof before they cancel: the roundoff scale
   double min_jacobian = 1;
   std::uint32_t min_jacobian_element = 0;
   bool inverted = false;           // some Gauss point has J ≤ 0 (min_jacobian_element names it)

@@ -30,6 +30,7 @@ MaterialPoint FibreDistribution::response(const Mat3& c, bool with_tangent) cons
     if (with_tangent)
       out.tangent.noalias() += (4 * w[q] * beta_ * (beta_ - 1) * xi_ * p2) * (nn_[q] * nn_[q].transpose());
   }
+  out.scale = out.stress.cwiseAbs();  // a sum of tension-only terms of one sign per direction
   return out;
 }
 

@@ -31,6 +31,9 @@ MaterialPoint MaxwellViscoelastic::response(const MaterialPoint& e, const Vec6& 
   MaterialPoint out;
   const Vec6 h = decay * hist.h + gamma * (e.stress - se_prev);  // Eq. (19)
   out.stress = p_.g0 * e.stress + p_.g1 * h;                    // Eq. (20)
+  // S_e,n − S_e,n−1 cancels: with τ ≪ Δt (γ ≈ τ/Δt) or Δt = 0 the stress is a small difference of
+  // large elastic stresses, whose rounding (of both, S_e,n−1 being of the same size) sets the scale.
+  out.scale = p_.g0 * e.scale + p_.g1 * (decay * hist.h.cwiseAbs() + 2 * gamma * e.scale);
   if (with_tangent) out.tangent = (p_.g0 + p_.g1 * gamma) * e.tangent;
   return out;
 }

@@ -20,6 +20,7 @@ MaterialPoint NeoHookean::response(const Mat3& c, bool with_tangent) const {
   // λ = 0 branch kept exact: ln J is never formed, so ν = 0 gives E/(2J)(B − I) to the last bit.
   const double lnj = lambda_ != 0 ? 0.5 * std::log(det_c) : 0.0;
   out.stress = to_voigt(mu_ * (Mat3::Identity() - c_inv) + (lambda_ * lnj) * c_inv);
+  out.scale = to_voigt(mu_ * (Mat3::Identity() + c_inv.cwiseAbs()) + std::abs(lambda_ * lnj) * c_inv.cwiseAbs());
   if (with_tangent) {
     const Vec6 ci = to_voigt(c_inv);
     out.tangent = lambda_ * ci * ci.transpose() + 2 * (mu_ - lambda_ * lnj) * symmetric_product(c_inv);

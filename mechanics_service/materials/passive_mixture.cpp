@@ -15,11 +15,13 @@ MaterialPoint PassiveMixture::response(const Mat3& c, double phi, bool with_tang
     const MaterialPoint f = fibres_->response(c, with_tangent);
     ecm.stress += f.stress;
     ecm.tangent += f.tangent;
+    ecm.scale += f.scale;
   }
   if (phi == 0) return ecm;
   const MaterialPoint v = vessel_.response(c, with_tangent);
   MaterialPoint out;
   out.stress = phi * v.stress + (1 - phi) * ecm.stress;  // Eq. (13)
+  out.scale = phi * v.scale + (1 - phi) * ecm.scale;
   if (with_tangent) out.tangent = phi * v.tangent + (1 - phi) * ecm.tangent;
   return out;
 }

@@ -30,6 +30,10 @@ inline Mat3 from_voigt(const Vec6& v) {
 struct MaterialPoint {
   Vec6 stress = Vec6::Zero();
   Mat6 tangent = Mat6::Zero();
+  // Σ |terms| of `stress` before they cancel, per component: the size its rounding error scales
+  // with (μ(I − C⁻¹) is a small difference of O(μ) terms at small strain). The Newton solver's
+  // roundoff floor is measured against it (docs/mechanics.md, "Convergence").
+  Vec6 scale = Vec6::Zero();
 };
 
 // Voigt matrix of the fourth-order tensor A_IJKL = ½(a_IK a_JL + a_IL a_JK) for symmetric a

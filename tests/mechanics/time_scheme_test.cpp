@@ -100,3 +100,35 @@ TEST(ViscoelasticTimeScheme, PublishedSchemeCountsTheSolves) {
   EXPECT_NEAR(two / one, 2.0, 0.2);
   EXPECT_NEAR(four / two, 2.0, 0.2);
 }
+
+TEST(ViscoelasticTimeScheme, PhysicalSchemeConvergesOnShortStepsAndAtZeroTimeStep) {
+  // With τ ≪ Δt the passive stress is γ (S_e,n − S_e,n−1), a small difference of large elastic
+  // stresses; on a short step R_0 is small too, so the 1e-8 relative tolerance lies below the
+  // rounding of S_e. The roundoff floor is measured against the terms before they cancel, so
+  // these solves end converged (at the tolerance or the floor) instead of stalling at ~1e-6.
+  MechanicsHandler h(sprout_field_factory());
+  h.handle(init_envelope(v1::PHYSICAL));
+  h.handle(solve_envelope(0, 0.0));
+  constexpr int kShortSolves = 25;  // 0.01 d each, τ/Δt = 1.25e-3
+  double eyy = 0;
+  auto expect_converged = [](const v1::Envelope& r, const std::string& what) {
+    ASSERT_TRUE(r.has_mechanics_reply()) << what << ": " << r.DebugString().substr(0, 300);
+    const auto& rep = r.mechanics_reply().report();
+    EXPECT_TRUE(rep.converged()) << what << ": " << rep.message();
+    if (!rep.roundoff_converged() && rep.residual_norms_size() > 0) {
+      EXPECT_LE(rep.residual_norms(rep.residual_norms_size() - 1), 1e-8) << what;
+    }
+  };
+  for (int step = 1; step <= kGrowthSteps; ++step)
+    for (int i = 0; i < kShortSolves; ++i) {
+      const v1::Envelope r = h.handle(solve_envelope(step, kStepDays / kShortSolves));
+      expect_converged(r, "step " + std::to_string(step) + " solve " + std::to_string(i + 1));
+      eyy = r.mechanics_reply().contraction().eyy();
+    }
+  // The first-order sequence above extrapolates to 0.04472; 25 solves per step sit 1/25 of the
+  // one-solve error (4.4 %) above it, i.e. ≈ 0.2 %.
+  std::printf("physical scheme, %d solves per step: ε_yy %.6e\n", kShortSolves, eyy);
+  EXPECT_NEAR(eyy, 0.04472, 0.01 * 0.04472);
+  // A loaded solve covering no time (the elastic limit γ = 1, e^(−Δt/τ) = 1).
+  expect_converged(h.handle(solve_envelope(kGrowthSteps, 0.0)), "Δt = 0 loaded solve");
+}
