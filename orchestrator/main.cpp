@@ -16,6 +16,7 @@
 #include "orchestrator/session/run_resumption.hpp"
 #include "orchestrator/session/session.hpp"
 #include "orchestrator/supervision/interrupt.hpp"
+#include "protocol/version.hpp"
 
 namespace {
 
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress output (errors only)");
   app.add_option("--progress", progress, "progress format on stderr")
       ->check(CLI::IsMember({"text", "json", "quiet"}));
+  app.set_version_flag("--version", [] { return angio::protocol::version_line("angio-run"); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -39,7 +39,8 @@ add_library(angio_protocol
   network_reference.cpp
   resource_limits.cpp
   boundary_conditions.cpp
-  reply_checks.cpp)
+  reply_checks.cpp
+  version.cpp)
 target_include_directories(angio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::checkpoint angio::geometry angio::model cppzmq Threads::Threads PRIVATE CLI11::CLI11)
 target_compile_definitions(angio_protocol PRIVATE ANGIO_BUILD_ID="${ANGIO_BUILD_ID}")

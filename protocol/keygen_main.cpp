@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "protocol/transport.hpp"
+#include "protocol/version.hpp"
 
 namespace {
 bool write_new(const std::string& path, const std::string& text, mode_t mode) {
@@ -32,7 +33,12 @@ int main(int argc, char** argv) {
   CLI::App app{"angio-keygen: make a CurveZMQ key pair PREFIX.key (secret) and PREFIX.pub"};
   std::string prefix;
   app.add_option("prefix", prefix, "path prefix of the two files")->required();
-  CLI11_PARSE(app, argc, argv);
+  app.set_version_flag("--version", [] { return angio::protocol::version_line("angio-keygen"); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // not CLI11's own codes
+  }
   if (!angio::protocol::curve_available()) {
     std::cerr << "angio-keygen: this libzmq was built without CURVE\n";
     return 1;

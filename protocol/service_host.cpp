@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "protocol/curve_authenticator.hpp"
+#include "protocol/version.hpp"
 #include <zmq_addon.hpp>
 
 namespace angio::protocol {
@@ -280,10 +281,12 @@ ServiceOptions parse_service_command_line(int argc, char** argv, v1::Sender send
                  "file listing the client public keys (Z85, one per line) to admit; others are refused")
       ->check(CLI::ExistingFile)
       ->needs(secret);
+  app.set_version_flag("--version", [program] { return version_line(program); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    std::exit(app.exit(e));
+    // CLI11's own codes (105, 106, ...) are not ours: --help and --version are 0, the rest usage (2).
+    std::exit(app.exit(e) == 0 ? 0 : 2);
   }
   try {
     if (!secret_file.empty()) o.curve.server_secret = read_curve_key_file(secret_file);

@@ -18,6 +18,7 @@
 #include "orchestrator/trace_tool/frames_from_trace.hpp"
 #include "orchestrator/trace_tool/replay.hpp"
 #include "orchestrator/trace_tool/trace_inspect.hpp"
+#include "protocol/version.hpp"
 
 namespace {
 
@@ -137,6 +138,7 @@ int main(int argc, char** argv) {
     c->add_option("--atol", tol.absolute, "absolute tolerance for numbers")->capture_default_str();
     c->add_option("--rtol", tol.relative, "relative tolerance for numbers")->capture_default_str();
   }
+  app.set_version_flag("--version", [] { return protocol::version_line("angio-trace"); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

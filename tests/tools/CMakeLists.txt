@@ -41,3 +41,10 @@ add_test(NAME ConvergenceReport
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/convergence_report_test.py
           report=${PROJECT_SOURCE_DIR}/tools/convergence_report.py)
 set_tests_properties(ConvergenceReport PROPERTIES LABELS unit TIMEOUT 120)
+
+# --version and usage errors on every executable (issue 15).
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME CliHabits
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_habits_test.py bin=$<TARGET_FILE_DIR:angio-run>)
+  set_tests_properties(CliHabits PROPERTIES LABELS unit TIMEOUT 60)
+endif()

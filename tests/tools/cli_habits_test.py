@@ -1,0 +1,42 @@
+#!/usr/bin/python3
+"""Every executable answers --version with one line (program, release, build id, protocol) and
+exit 0, and an unknown option with a usage error (exit 2), never CLI11's internal codes.
+
+  cli_habits_test.py bin=BUILD/bin"""
+import os
+import re
+import subprocess
+import sys
+import unittest
+
+ARGS = {}
+PROGRAMS = ["angio-run", "angio-trace", "angio-growth", "angio-mechanics", "angio-keygen"]
+
+
+class CliHabits(unittest.TestCase):
+    def run_program(self, name, *args):
+        return subprocess.run([os.path.join(ARGS["bin"], name), *args], capture_output=True, text=True, timeout=30)
+
+    def test_version(self):
+        builds = set()
+        for name in PROGRAMS:
+            done = self.run_program(name, "--version")
+            self.assertEqual(done.returncode, 0, f"{name}: {done.stderr}")
+            m = re.fullmatch(re.escape(name) + r" (\d+\.\d+\.\d+) \(build (\1\+\S+), protocol v(\d+)\)\n", done.stdout)
+            self.assertIsNotNone(m, f"{name} --version printed {done.stdout!r}")
+            builds.add(m.group(2))
+        self.assertEqual(len(builds), 1, f"one build, one id: {builds}")
+
+    def test_unknown_option_is_a_usage_error(self):
+        for name in PROGRAMS:
+            done = self.run_program(name, "--no-such-option")
+            self.assertEqual(done.returncode, 2, f"{name}: exit {done.returncode}, {done.stderr}")
+            self.assertTrue(done.stderr.strip(), f"{name}: a usage error says what is wrong")
+
+
+if __name__ == "__main__":
+    for a in sys.argv[1:]:
+        if "=" in a:
+            k, v = a.split("=", 1)
+            ARGS[k] = v
+    unittest.main(argv=[sys.argv[0]] + [a for a in sys.argv[1:] if "=" not in a])
