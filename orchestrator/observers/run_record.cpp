@@ -1,6 +1,12 @@
 #include "orchestrator/observers/run_record.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
+#include <ctime>
+
+#include "protocol/trace.hpp"
 
 namespace angio::orchestrator {
 
@@ -25,6 +31,30 @@ nlohmann::json growth_summary(const v1::GrowthStatistics& st) {
         {"fragments", st.fragments()}}},
       {"mean_phi", st.mean_phi()},
   };
+}
+
+// Where and when the record was made, and by which build (the id traces carry too).
+nlohmann::json provenance() {
+  std::array<char, 256> host{};
+  if (gethostname(host.data(), host.size() - 1) != 0) host[0] = '\0';
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::array<char, 32> when{};
+  std::strftime(when.data(), when.size(), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return {{"build", protocol::build_id()}, {"host", host.data()}, {"finished_utc", when.data()}};
+}
+
+// The units of this file and of stats.csv, so that neither needs the docs to be read.
+nlohmann::json units() {
+  return {{"time", "d (days since seeding)"},
+          {"length", "µm (total_length_um, stats.csv length)"},
+          {"contraction", "dimensionless: the inward displacement of a free-face centre point over the gel's "
+                          "half-size along that axis (exx = u_x(0, Y, Z)/X, eyy = u_y(X, 0, Z)/Y, "
+                          "ezz = u_z(X, Y, 0)/Z for the 1/8 gel [0, X]×[0, Y]×[0, Z]); > 0 when the gel shrinks"},
+          {"phi", "vessel volume fraction, dimensionless"},
+          {"wall_time_s", "s"},
+          {"alignment_histogram", "fraction of the imaged region's vessel length per bin of angle to x"}};
 }
 
 }  // namespace
@@ -83,7 +113,9 @@ nlohmann::json RunRecordObserver::summary(const RunOutcome& outcome) const {
         {"orchestrator", std::max(0.0, outcome.wall - waits)}}},
       {"frames", frames_.frames()},
       {"services", services_},
+      {"units", units()},
   });
+  s.update(provenance());
   return s;
 }
 

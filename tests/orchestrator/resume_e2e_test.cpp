@@ -73,6 +73,7 @@ std::map<std::string, std::string> frame_files(const fs::path& dir) {
 json summary_without_timing(const fs::path& dir) {
   json s = json::parse(slurp(dir / "summary.json"));
   s.erase("wall_time_s");
+  s.erase("finished_utc");  // when, not what
   s.erase("services");  // endpoints live in a per-run socket folder
   return s;
 }

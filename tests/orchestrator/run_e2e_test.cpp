@@ -1,6 +1,8 @@
 // angio-run end to end, on configs/small.yaml: with the fake service (whose answers are closed
 // forms, and which crashes, hangs or errs on demand) and with the real services when built.
 #include <gtest/gtest.h>
+
+#include <regex>
 #include <signal.h>
 
 #include <chrono>
@@ -117,6 +119,13 @@ TEST_F(E2e, FakeRunWritesTheRunDirectory) {
   EXPECT_EQ(s["steps"], 2);
   EXPECT_EQ(s["services"]["mechanics"]["name"], "fake-mechanics");
   EXPECT_EQ(s["alignment_histogram"]["fractions"], json::array({0.25, 0.75}));
+  // Provenance and units: the record says which build made it, where and when, in which units.
+  EXPECT_EQ(s["build"], angio::protocol::build_id());
+  EXPECT_FALSE(s["host"].get<std::string>().empty());
+  EXPECT_TRUE(std::regex_match(s["finished_utc"].get<std::string>(),
+                               std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")));
+  for (const char* key : {"time", "length", "contraction", "phi", "wall_time_s"})
+    EXPECT_TRUE(s["units"].contains(key)) << key;
   // Frames 0, step 1 and the final one, with every field the fake sends.
   const std::string cmd = std::string("/usr/bin/python3 ") + ANGIO_CHECK_VTK + " " + d.string() +
                           " --frames 3 --require-mesh-arrays displacement,J,phi,rho,fibril_direction,"
