@@ -48,3 +48,11 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_habits_test.py bin=$<TARGET_FILE_DIR:angio-run>)
   set_tests_properties(CliHabits PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+# The Python trace reader (python/angiocosim) on a real run and on damaged copies (issue 15).
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME PythonTraceReader
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_trace_test.py pythonpath=${PROJECT_BINARY_DIR}/python
+            angio_run=$<TARGET_FILE:angio-run> angio_trace=$<TARGET_FILE:angio-trace> configs=${PROJECT_SOURCE_DIR}/configs)
+  set_tests_properties(PythonTraceReader PROPERTIES LABELS e2e TIMEOUT 120)
+endif()
