@@ -35,8 +35,5 @@ class CliHabits(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    for a in sys.argv[1:]:
-        if "=" in a:
-            k, v = a.split("=", 1)
-            ARGS[k] = v
-    unittest.main(argv=[sys.argv[0]] + [a for a in sys.argv[1:] if "=" not in a])
+    import key_value_main
+    key_value_main.run(ARGS)
