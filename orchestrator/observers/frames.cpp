@@ -16,6 +16,20 @@ void add_if_sized(std::vector<VtkArray>& arrays, const char* name, int component
   arrays.push_back({name, components, std::vector<double>(field.begin(), field.end())});
 }
 
+// Green–Lagrange strain E = ½(FᵀF − I) per node from the nodal F (row-major, 9 per node): the
+// strain a user colours the gel by, from the same F the mesh output carries.
+std::vector<double> green_lagrange_strain(const google::protobuf::RepeatedField<double>& f) {
+  std::vector<double> e(f.size());
+  for (int n = 0; n + 9 <= f.size(); n += 9)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        double c = 0;
+        for (int k = 0; k < 3; ++k) c += f[n + 3 * k + i] * f[n + 3 * k + j];
+        e[std::size_t(n + 3 * i + j)] = 0.5 * (c - (i == j ? 1.0 : 0.0));
+      }
+  return e;
+}
+
 std::string frame_name(const char* stem, std::size_t index, const char* ext) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%s_%04zu.%s", stem, index, ext);
@@ -24,10 +38,11 @@ std::string frame_name(const char* stem, std::size_t index, const char* ext) {
 
 }  // namespace
 
-FrameWriter::FrameWriter(std::string run_dir, const geometry::HexMesh& mesh)
+FrameWriter::FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius)
     : dir_(std::move(run_dir)),
       nodes_(mesh.node_count()),
       elements_(mesh.element_count()),
+      vessel_radius_(vessel_radius),
       mesh_series_(dir_ + "/mesh.pvd"),
       vessel_series_(dir_ + "/vessels.pvd") {
   std::filesystem::create_directories(dir_ + "/frames");
@@ -42,6 +57,8 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   const auto& k = mechanics.kinematics();
   add_if_sized(point_data, "displacement", 3, k.displacement(), nodes_);
   add_if_sized(point_data, "J", 1, k.jacobian(), nodes_);
+  add_if_sized(point_data, "deformation_gradient", 9, k.deformation_gradient(), nodes_);
+  add_if_sized(point_data, "green_lagrange_strain", 9, green_lagrange_strain(k.deformation_gradient()), nodes_);
   add_if_sized(point_data, "rho", 1, growth.density(), nodes_);
   add_if_sized(point_data, "fibril_direction", 3, growth.fibril_direction(), nodes_);
   add_if_sized(cell_data, "phi", 1, growth.phi(), elements_);
@@ -59,6 +76,7 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   add_if_sized(segment_data, "vessel_id", 1, net.vessel_id(), n_segments);
   add_if_sized(segment_data, "age", 1, net.age(), n_segments);
   add_if_sized(segment_data, "angle_to_x_deg", 1, net.angle_to_x_deg(), n_segments);
+  add_if_sized(segment_data, "radius", 1, std::vector<double>(n_segments, vessel_radius_), n_segments);
   const std::string vessel_file = vessel_frame_file(index);
   write_vtp(dir_ + "/" + vessel_file, time, points, segments, {}, segment_data);
 
@@ -86,9 +104,9 @@ void FrameWriter::keep_frames(const std::vector<double>& times) {
 
 std::string FrameWriter::next_vessel_file() const { return vessel_frame_file(mesh_series_.size()); }
 
-FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh,
+FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius,
                              std::uint32_t output_interval, std::uint32_t steps)
-    : writer_(std::move(run_dir), mesh), output_interval_(output_interval), steps_(steps) {}
+    : writer_(std::move(run_dir), mesh, vessel_radius), output_interval_(output_interval), steps_(steps) {}
 
 bool FrameObserver::needs_network(const Step& step) const {
   if (step.kind != StepKind::kCoupled) return true;

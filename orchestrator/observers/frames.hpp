@@ -20,7 +20,8 @@ namespace v1 = ::angiocosim::v1;
 
 class FrameWriter {
  public:
-  FrameWriter(std::string run_dir, const geometry::HexMesh& mesh);
+  // vessel_radius (µm, growth.vessel_radius) goes on every segment, for ParaView's Tube filter.
+  FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius);
   // Writes frame `index` at `time` and rewrites mesh.pvd / vessels.pvd.
   void write(double time, const v1::GrowthReply& growth, const v1::MechanicsReply& mechanics);
   std::size_t frames() const { return mesh_series_.size(); }
@@ -35,6 +36,7 @@ class FrameWriter {
   std::vector<double> points_;
   std::vector<std::uint32_t> cells_;
   std::size_t nodes_, elements_;
+  double vessel_radius_;
   PvdCollection mesh_series_;
   PvdCollection vessel_series_;
 };
@@ -45,8 +47,8 @@ class FrameWriter {
 // step, step N's).
 class FrameObserver final : public RunObserver {
  public:
-  FrameObserver(std::string run_dir, const geometry::HexMesh& mesh, std::uint32_t output_interval,
-                std::uint32_t steps);
+  FrameObserver(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius,
+                std::uint32_t output_interval, std::uint32_t steps);
   bool needs_network(const Step& step) const override;
   void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
   void step_replayed(const StepResult& result) override;

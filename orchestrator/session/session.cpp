@@ -100,7 +100,8 @@ Session::Session(const RunConfig& config, const SessionOptions& options,
 // lines last, so the terminal's final word comes after the directory has its final name.
 void Session::register_observers(const SessionOptions& options,
                                  const std::vector<RunObserver*>& extra) {
-  auto frames = std::make_unique<FrameObserver>(run_dir_.path(), mesh_, config_.run.output_interval,
+  auto frames = std::make_unique<FrameObserver>(run_dir_.path(), mesh_, config_.growth.vessel_radius(),
+                                                config_.run.output_interval,
                                                 static_cast<std::uint32_t>(times_.size()));
   const FrameObserver& frame_count = *frames;
   frames_ = frames.get();

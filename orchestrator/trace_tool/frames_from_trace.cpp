@@ -41,7 +41,8 @@ std::size_t rebuild_frames(const protocol::Trace& trace, const std::string& run_
   for (const auto& record : trace.records) {
     const v1::Envelope e = protocol::record_envelope(record);
     if (e.has_init() && e.init().section_case() == v1::Init::kGrowth)
-      writer = std::make_unique<orchestrator::FrameWriter>(out_dir, protocol::from_proto(e.init().mesh()));
+      writer = std::make_unique<orchestrator::FrameWriter>(out_dir, protocol::from_proto(e.init().mesh()),
+                                                           e.init().growth().vessel_radius());
     if (e.has_growth_step()) {
       flush();  // the previous step's solves are all in: its frame is complete
       time_end = e.growth_step().time_end();

@@ -52,7 +52,7 @@ TEST(VtkWriter, FramesReadBackWithArraysAndTimes) {
   const auto mesh = angio::geometry::make_box_mesh({0, 0, 0}, {2, 1, 1}, {2, 1, 1});
   const std::size_t nodes = mesh.node_count(), elements = mesh.element_count();
   ASSERT_EQ(nodes, 12u);
-  FrameWriter frames(dir.string(), mesh);
+  FrameWriter frames(dir.string(), mesh, 3.5);
   for (int f = 0; f < 2; ++f) {
     v1::GrowthReply g;
     v1::MechanicsReply m;
@@ -61,6 +61,9 @@ TEST(VtkWriter, FramesReadBackWithArraysAndTimes) {
       g.add_density(3.0);
       for (int c = 0; c < 3; ++c) m.mutable_kinematics()->add_displacement(f * 0.5);
       m.mutable_kinematics()->add_jacobian(1.0);
+      // F = diag(1 + 0.1 f, 1, 1): E_xx = ½((1 + 0.1 f)² − 1), every other component 0.
+      for (int c = 0; c < 9; ++c)
+        m.mutable_kinematics()->add_deformation_gradient(c == 0 ? 1 + 0.1 * f : (c % 4 == 0 ? 1.0 : 0.0));
     }
     // A network of 3 points and 2 segments, with per-segment ages.
     for (double x : {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0}) g.mutable_network()->add_points(x);
@@ -82,10 +85,14 @@ TEST(VtkWriter, FramesReadBackWithArraysAndTimes) {
   EXPECT_EQ(last["point_data"]["displacement"]["components"], 3);
   EXPECT_DOUBLE_EQ(last["cell_data"]["phi"]["sum"].get<double>(), 0.04);
   EXPECT_DOUBLE_EQ(last["point_data"]["rho"]["sum"].get<double>(), 36.0);
+  EXPECT_EQ(last["point_data"]["green_lagrange_strain"]["components"], 9);
+  EXPECT_NEAR(last["point_data"]["green_lagrange_strain"]["sum"].get<double>(), 12 * 0.5 * (1.21 - 1), 1e-12);
+  EXPECT_NEAR(last["point_data"]["deformation_gradient"]["sum"].get<double>(), 12 * 3.1, 1e-12);
   const auto& vessels = r["vessels"]["last"];
   EXPECT_EQ(vessels["points"], 3);
   EXPECT_EQ(vessels["cells"], 2);
   EXPECT_DOUBLE_EQ(vessels["cell_data"]["age"]["sum"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(vessels["cell_data"]["radius"]["sum"].get<double>(), 2 * 3.5);  // for the Tube filter
   // Not sent: not written (no guessed fibril field).
   EXPECT_FALSE(last["point_data"].contains("fibril_direction"));
   fs::remove_all(dir);
@@ -96,7 +103,7 @@ TEST(VtkWriter, CheckerRejectsACorruptFile) {
   fs::remove_all(dir);
   fs::create_directories(dir / "frames");
   const auto mesh = angio::geometry::make_box_mesh({0, 0, 0}, {1, 1, 1}, {1, 1, 1});
-  FrameWriter frames(dir.string(), mesh);
+  FrameWriter frames(dir.string(), mesh, 3.5);
   frames.write(0, v1::GrowthReply(), v1::MechanicsReply());
   // Cut the mesh file short: the independent reader must notice.
   const auto vtu = dir / "frames" / "mesh_0000.vtu";
