@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "angiocosim/v1/checkpoint.pb.h"
@@ -77,14 +78,31 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
   MechanicsResult out;
   const SolveLoads l = g.prepare_loads(loads);
   out.report.sprouts = std::uint32_t(l.sprouts.size());
-  const auto field = g.active_stress(l, factory_, g.parameters().solver.frozen_active_stress, out.times);
-  FeProblem problem = g.begin_solve(l, field.get(), dt, out.times);
-  Eigen::VectorXd x = problem.free_dofs_of(g.displacement());
-  const NewtonReport nr = field && field->linearising() ? solve_linearised(problem, *field, l.ramp, x, out.report)
-                                                        : solve_exact(problem, x);
+  auto field = g.active_stress(l, factory_, g.parameters().solver.frozen_active_stress, out.times);
+  std::optional<FeProblem> problem(g.begin_solve(l, field.get(), dt, out.times));
+  Eigen::VectorXd x = problem->free_dofs_of(g.displacement());
+  NewtonReport nr = field && field->linearising() ? solve_linearised(*problem, *field, l.ramp, x, out.report)
+                                                  : solve_exact(*problem, x);
+  if (!nr.converged && field && field->linearising()) {
+    // The split σ_A's passes can fail where Newton on the exact σ_A converges: when the gel moves
+    // far within one solve, the refreshes of the expansion do not settle (stability map,
+    // docs/speed_accuracy.md). Redo the solve from the committed state with σ_A evaluated at
+    // every iterate before calling it failed.
+    const std::string split_failure = nr.message;
+    const int split_iterations = nr.iterations;
+    field = g.active_stress(l, factory_, false, out.times);
+    problem.emplace(g.begin_solve(l, field.get(), dt, out.times));
+    x = problem->free_dofs_of(g.displacement());
+    nr = solve_exact(*problem, x);
+    nr.iterations += split_iterations;
+    out.report.exact_active_stress_fallback = true;
+    nr.message = (nr.converged ? "converged with the exact active stress after the split one failed (" :
+                                 "failed with the split active stress (") + split_failure + ")" +
+                 (nr.message.empty() ? "" : "; with the exact one: " + nr.message);
+  }
   g.report(nr, field.get(), out);
   if (out.report.converged) {  // otherwise the committed state is untouched
-    g.commit(problem.full(x), out);
+    g.commit(problem->full(x), out);
     remember_increment(out, field != nullptr, l.ramp);
     g.outputs(l, field.get(), out);
   }

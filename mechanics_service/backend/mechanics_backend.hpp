@@ -115,6 +115,7 @@ struct SolverReport {
   int field_evaluations = 0;       // batch evaluations of σ_A (with the frozen scheme: passes)
   int gradient_evaluations = 0;    // of which with ∂σ_A/∂x
   bool warm_started = false;       // Newton started from the predicted increment
+  bool exact_active_stress_fallback = false;  // the split σ_A failed; redone with the exact one
   // Measured relative error of the frozen expansion the solve ended on (Frobenius over the checked
   // Gauss points); 0 when the solve ended on a refresh (the true field) or did not freeze σ_A.
   double active_stress_linearisation_error = 0;

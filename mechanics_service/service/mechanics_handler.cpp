@@ -17,6 +17,7 @@ MechanicsHandler::MechanicsHandler(ActiveStressFactory factory) : factory_(std::
 void to_proto(const SolverReport& r, v1::SolverReport& out) {
   out.set_converged(r.converged);
   out.set_roundoff_converged(r.roundoff_converged);
+  out.set_exact_active_stress_fallback(r.exact_active_stress_fallback);
   out.set_newton_iterations(std::uint32_t(r.newton_iterations));
   out.set_cutbacks(std::uint32_t(r.cutbacks));
   for (double v : r.residual_norms) out.add_residual_norms(v);

@@ -3,6 +3,7 @@
 // z_min free), shared by the handler and time-scheme tests.
 #pragma once
 
+#include "fe_helpers.hpp"
 #include "geometry/hex_mesh.hpp"
 #include "protocol/mesh_codec.hpp"
 
@@ -29,6 +30,30 @@ inline protocol::v1::Envelope coarse_lac_init(const protocol::v1::MechanicsConfi
     p->set_coordinate(kCoarseLacSize[axis]);
   }
   *in->mutable_mechanics() = config;
+  return e;
+}
+
+// One fixed growth history, for driving the handler path by path (the time-scheme tests and the
+// stability map, bench/mechanics/stability_map.cpp): growth step s (1-based) of kHistoryStepDays
+// carries 40·s sprouts spread over the coarse gel, so σ_A changes from step to step; φ takes 14
+// values cyclically over the elements, ρ = 3 at every node. Step 0 is the no-load solve.
+inline constexpr double kHistoryStepDays = 0.25;
+inline constexpr int kHistorySteps = 3;
+
+inline protocol::v1::Envelope history_solve(int step, double time_step_days, std::size_t elements = 14,
+                                            std::size_t nodes = 48) {
+  protocol::v1::Envelope e;
+  e.set_step(std::uint32_t(step));
+  auto* s = e.mutable_mechanics_solve();
+  s->set_time(3.0 + step * kHistoryStepDays);
+  s->set_time_step(time_step_days);
+  if (step > 0)
+    for (const auto& sp : random_sprouts(std::size_t(40 * step), {0, 0, 0}, kCoarseLacSize, 7)) {
+      for (int d = 0; d < 3; ++d) s->mutable_sprouts()->add_positions(sp.position(d));
+      for (int d = 0; d < 3; ++d) s->mutable_sprouts()->add_directions(sp.direction(d));
+    }
+  for (std::size_t i = 0; i < elements; ++i) s->add_phi(0.002 * double(i % 14));
+  for (std::size_t i = 0; i < nodes; ++i) s->add_density(3.0);
   return e;
 }
 

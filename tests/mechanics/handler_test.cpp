@@ -166,7 +166,9 @@ TEST(MechanicsHandler, FailedSolveIsAnErrorWithTheReport) {
   ASSERT_TRUE(r.has_error());
   EXPECT_EQ(r.error().code(), v1::SOLVE_FAILED);
   EXPECT_FALSE(r.error().report().converged());
-  EXPECT_EQ(r.error().report().newton_iterations(), 1u);
+  // One iteration with the split σ_A, then one more with the exact σ_A before it is called failed.
+  EXPECT_EQ(r.error().report().newton_iterations(), 2u);
+  EXPECT_TRUE(r.error().report().exact_active_stress_fallback());
   EXPECT_FALSE(r.error().reason().empty());
 }
 
@@ -238,7 +240,7 @@ TEST(MechanicsService, AnswersOverTheSocket) {
     ADD_FAILURE() << "a failed solve came back as a result";
   } catch (const protocol::RemoteError& e) {
     EXPECT_EQ(e.error().code(), v1::SOLVE_FAILED);
-    EXPECT_EQ(e.error().report().newton_iterations(), 1u);
+    EXPECT_EQ(e.error().report().newton_iterations(), 2u);  // the split σ_A's and the exact one's
   }
   EXPECT_TRUE(client.shutdown("done"));
   service.join();

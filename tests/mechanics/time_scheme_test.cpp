@@ -21,12 +21,11 @@ namespace v1 = protocol::v1;
 
 namespace {
 
-constexpr double kStepDays = 0.25;
-constexpr int kGrowthSteps = 3;
+constexpr double kStepDays = mechanics::testing::kHistoryStepDays;
+constexpr int kGrowthSteps = mechanics::testing::kHistorySteps;
 // a = 270× the paper's value, so that these few sprouts strain the coarse gel by ≈ 4.5 % in three
 // steps, the strains of a LAC run near day 4, where the moving configuration matters.
 constexpr double kMagnitude = 1e-9;
-const geometry::Vec3& kSize = mechanics::testing::kCoarseLacSize;
 
 v1::Envelope init_envelope(v1::ViscoelasticTimeScheme scheme) {
   v1::MechanicsConfig c = protocol::default_mechanics_config();
@@ -36,21 +35,8 @@ v1::Envelope init_envelope(v1::ViscoelasticTimeScheme scheme) {
   return mechanics::testing::coarse_lac_init(c);
 }
 
-// Growth step s (1-based) carries 40·s sprouts: the network grows, so σ_A changes from step to step.
 v1::Envelope solve_envelope(int step, double time_step_days) {
-  v1::Envelope e;
-  e.set_step(std::uint32_t(step));
-  auto* s = e.mutable_mechanics_solve();
-  s->set_time(3.0 + step * kStepDays);
-  s->set_time_step(time_step_days);
-  if (step > 0)
-    for (const auto& sp : mechanics::testing::random_sprouts(std::size_t(40 * step), {0, 0, 0}, kSize, 7)) {
-      for (int d = 0; d < 3; ++d) s->mutable_sprouts()->add_positions(sp.position(d));
-      for (int d = 0; d < 3; ++d) s->mutable_sprouts()->add_directions(sp.direction(d));
-    }
-  for (int i = 0; i < 14; ++i) s->add_phi(0.002 * i);
-  for (int i = 0; i < 8 * 3 * 2; ++i) s->add_density(3.0);
-  return e;
+  return mechanics::testing::history_solve(step, time_step_days);
 }
 
 // ε_yy after kGrowthSteps growth steps of k solves each (after the no-load solve of step 0).
