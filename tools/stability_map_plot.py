@@ -52,7 +52,13 @@ def tick(value, name):
 
 def plot_map(name, rows, out_dir):
     series = list(OrderedDict.fromkeys(r["series"] for r in rows))
-    fig, axes = plt.subplots(1, len(series), figsize=(4.2 * len(series) + 1, 4.2), squeeze=False)
+    if all(len({r["y"] for r in rows if r["series"] == s}) == 1 for s in series) and len(series) > 1:
+        # One row per series (the Newton variants): a single panel reads better.
+        rows = [dict(r, series=name, y_name="variant", y=str(series.index(r["series"]))) for r in rows]
+        global NEWTON_VARIANTS
+        NEWTON_VARIANTS = [s.replace(", ", "\n") for s in series]
+        series = [name]
+    fig, axes = plt.subplots(1, len(series), figsize=(max(4.2 * len(series), 6.5) + 1, 4.2), squeeze=False)
     cmap = ListedColormap(COLOURS)
     for ax, s in zip(axes[0], series):
         cells = [r for r in rows if r["series"] == s]
@@ -71,7 +77,7 @@ def plot_map(name, rows, out_dir):
         ax.set_title(s, fontsize=10)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS]
     fig.legend(handles, OUTCOMES, loc="lower center", ncol=4, fontsize=8)
-    fig.suptitle(f"stability map: {name} (cell text: day-0.75 ε_yy, or the error)", fontsize=11)
+    fig.suptitle(f"stability map: {name} (cell text: ε_yy after the history's 3 steps, or the error)", fontsize=11)
     fig.tight_layout(rect=(0, 0.07, 1, 0.95))
     path = os.path.join(out_dir, f"stability_{name}.png")
     fig.savefig(path, dpi=110)

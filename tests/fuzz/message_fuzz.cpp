@@ -369,7 +369,9 @@ int main(int argc, char** argv) {
       v1::Envelope seen;
       const bool is_envelope = seen.ParseFromString(bytes) && angio::protocol::is_request(seen);
       if (is_envelope && seen.has_shutdown()) continue;  // a valid Shutdown would end the session
-      ++n.mutants;
+      if (++n.mutants % 10000 == 0)  // a long run shows where it is, and what it found so far
+        std::fprintf(stderr, "angio-fuzz-messages %s: %llu mutants, %llu failures\n", channel.c_str(),
+                     (unsigned long long)n.mutants, (unsigned long long)n.failures);
       const Answer a = svc->send(bytes);
       n.slowest = std::max(n.slowest, a.seconds);
       const std::string why = judge(is_envelope ? &seen : nullptr, a, shape);
