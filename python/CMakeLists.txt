@@ -12,7 +12,7 @@ add_custom_command(OUTPUT ${generated} ${py_out}/angiocosim/v1/__init__.py
   DEPENDS ${proto_files}
   COMMENT "Python message classes of protocol v1")
 set(copied)
-foreach(f __init__.py trace.py)
+foreach(f __init__.py trace.py run.py)
   add_custom_command(OUTPUT ${py_out}/angiocosim/${f}
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/angiocosim/${f} ${py_out}/angiocosim/${f}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/angiocosim/${f})

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""The Python trace reader (python/angiocosim/trace.py) against angio-trace and stats.csv on a real
-run, and on damaged copies: a cut-off file and a flipped byte end the reading with the cause, and
-nothing after the damage is returned.
+"""The Python package (python/angiocosim) on a real run: the trace reader against angio-trace and
+stats.csv, the run loader against the run directory; and the reader on damaged copies: a cut-off
+file and a flipped byte end the reading with the cause, and nothing after the damage is returned.
 
   python_trace_test.py pythonpath=BUILD/python angio_run=BUILD/bin/angio-run angio_trace=BUILD/bin/angio-trace configs=configs"""
 import csv
@@ -79,6 +79,20 @@ class PythonTraceReader(unittest.TestCase):
         t, records = self.read_all(bad)
         self.assertFalse(t.complete)
         self.assertRegex(t.problem, r"checksum mismatch|cut off|length is damaged")
+
+    def test_the_run_directory_loads_as_numpy_columns(self):
+        from angiocosim import run
+        r = run.load(self.run_dir)
+        self.assertEqual(r.status, "completed")
+        with open(os.path.join(self.run_dir, "stats.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(r.stats["eyy"]), len(rows))
+        self.assertEqual(float(r.stats["eyy"][-1]), float(rows[-1]["eyy"]))
+        self.assertAlmostEqual(r.summary["contraction"]["eyy"], float(rows[-1]["eyy"]), delta=1e-9)
+        self.assertEqual(r.units["time"], "d")
+        self.assertEqual(len(r.frames["mesh"]), r.summary["frames"])
+        self.assertTrue(all(os.path.exists(p) for _, p in r.frames["mesh"] + r.frames["vessels"]))
+        self.assertEqual(r.frames["mesh"][-1][0], r.summary["end_time"])
 
     def test_a_file_that_is_not_a_trace_is_refused(self):
         other = os.path.join(self.run_dir, "stats.csv")
