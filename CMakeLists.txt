@@ -66,6 +66,23 @@ add_subdirectory(mechanics_service)
 add_subdirectory(growth_service)
 add_subdirectory(orchestrator)
 add_subdirectory(python)
+
+# cmake --install BUILD --prefix PREFIX: the programs (angio-run finds the services next to
+# itself), the scenes, the Python package (PYTHONPATH=PREFIX/share/angiocosim/python), the tools
+# and the docs. Works as any user with a prefix that user can write.
+include(GNUInstallDirs)
+install(TARGETS angio-run angio-growth angio-mechanics angio-trace angio-keygen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/configs)
+install(DIRECTORY ${PROJECT_BINARY_DIR}/python/angiocosim DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/python
+        FILES_MATCHING PATTERN "*.py")
+install(PROGRAMS tools/plot_run.py tools/study.py tools/calibrate.py tools/convergence_report.py
+                 tools/reference_profile.py tools/fuzz_configs.py tools/stability_map_plot.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/tools)
+install(DIRECTORY tools/angio_study DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/tools
+        FILES_MATCHING PATTERN "*.py" PATTERN "Snakefile")
+install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
 if(ANGIO_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

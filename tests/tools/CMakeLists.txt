@@ -56,3 +56,9 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
             angio_run=$<TARGET_FILE:angio-run> angio_trace=$<TARGET_FILE:angio-trace> configs=${PROJECT_SOURCE_DIR}/configs)
   set_tests_properties(PythonTraceReader PROPERTIES LABELS e2e TIMEOUT 120)
 endif()
+
+# cmake --install --prefix as a non-root user gives a working angio-run (issue 15).
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME Install.PrefixAsAnUnprivilegedUser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(Install.PrefixAsAnUnprivilegedUser PROPERTIES LABELS e2e TIMEOUT 300)
+endif()
