@@ -1,6 +1,7 @@
 #include "protocol/service_host.hpp"
 
 #include <atomic>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,8 @@ class Host {
 
   int run() {
     bind();
+    log("listening on " + socket_.get(zmq::sockopt::last_endpoint) + " (" + version_line(options_.program) +
+        (options_.curve.server_secret.empty() ? ", plain" : ", CURVE") + ")");
     for (;;) {
       std::vector<zmq::message_t> frames;
       if (!zmq::recv_multipart(socket_, std::back_inserter(frames))) continue;
@@ -102,6 +105,7 @@ class Host {
       request = parse_envelope(bytes);
       check_session(request);
     } catch (const ProtocolError& e) {
+      log_refusal(request, make_error(e.code(), e.what()));
       send_error(request, e.code(), e.what());
       return false;
     }
@@ -124,11 +128,13 @@ class Host {
       reply = make_error(v1::INTERNAL, "service produced " + body_kind(reply) + " for " + body_kind(request));
     if (!reply.has_error()) advance_session(request, reply);
     last_reply_was_error_ = reply.has_error();
+    if (reply.has_error()) log_refusal(request, reply);
     const double compute = std::chrono::duration<double>(Clock::now() - started).count();
     send(request, std::move(reply), compute);
     // A resumed run continues the numbering of the run it resumes (Restore.last_sequence).
     if (request.has_restore() && request.restore().last_sequence() > 0 && !last_reply_was_error_)
       sequence_ = request.restore().last_sequence();
+    if (shutdown) log("shut down (" + request.shutdown().reason() + ") after " + std::to_string(requests_) + " requests");
     return shutdown;
   }
 
@@ -161,7 +167,10 @@ class Host {
   }
 
   void advance_session(const v1::Envelope& r, const v1::Envelope& reply) {
+    ++requests_;
     if (r.has_init()) {
+      log(session_.initialised ? "session " + r.run_id() + " opened, replacing " + session_.run_id
+                               : "session " + r.run_id() + " opened");
       session_ = Session{};  // Init starts a new run (a long-lived remote service serves many)
       session_.initialised = true;
       session_.peer = route_.identity;
@@ -200,6 +209,26 @@ class Host {
 
   void send_error(const v1::Envelope& request, v1::ErrorCode code, const std::string& reason) {
     send(request, make_error(code, reason), 0);
+  }
+
+  // One line per event on stderr (the run directory's growth.log / mechanics.log): UTC time,
+  // program, what happened. Refusals are counted, and logged up to a bound, so a flood of bad
+  // messages cannot fill the disk.
+  void log(const std::string& what) const {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char when[32];
+    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    std::fprintf(stderr, "%s %s: %s\n", when, options_.program.c_str(), what.c_str());
+    std::fflush(stderr);
+  }
+  void log_refusal(const v1::Envelope& request, const v1::Envelope& reply) {
+    constexpr std::uint64_t kLoggedRefusals = 100;
+    if (++refusals_ > kLoggedRefusals) return;
+    log("refused " + body_kind(request) + " (step " + std::to_string(request.step()) + "): " +
+        v1::ErrorCode_Name(reply.error().code()) + ": " + reply.error().reason().substr(0, 300) +
+        (refusals_ == kLoggedRefusals ? " (further refusals are not logged)" : ""));
   }
 
   void send(const v1::Envelope& request, v1::Envelope reply, double compute_seconds) {
@@ -250,6 +279,7 @@ class Host {
   Route route_;
   std::uint64_t sequence_ = 0;
   bool last_reply_was_error_ = false;
+  std::uint64_t requests_ = 0, refusals_ = 0;
 };
 
 }  // namespace
@@ -262,6 +292,7 @@ int run_service(const ServiceOptions& options, const RequestHandler& handler) {
 ServiceOptions parse_service_command_line(int argc, char** argv, v1::Sender sender, const std::string& program) {
   ServiceOptions o;
   o.sender = sender;
+  o.program = program;
   CLI::App app{program + ": an angiocosim service speaking protocol v" + std::to_string(kProtocolVersion)};
   app.add_option("--bind", o.endpoint, "endpoint to bind: ipc://PATH or tcp://HOST:PORT (PORT may be *)")
       ->required();

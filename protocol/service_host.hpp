@@ -36,6 +36,8 @@ struct ServiceOptions {
   std::uint64_t max_message_bytes = kDefaultMessageCapBytes;
   // Write the actually bound endpoint (useful with tcp://127.0.0.1:* ) to this file, if set.
   std::string endpoint_file;
+  // The name in the service's log lines on stderr (listening, sessions, refusals, exit).
+  std::string program = "service";
 };
 
 // Takes a validated request, returns the reply envelope with its body set (the host fills the

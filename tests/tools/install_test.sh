@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # cmake --install to a temporary prefix, then, as an unprivileged user (nobody, when this runs as
 # root), the installed angio-run runs the installed configs/small.yaml with the installed
-# services, --version answers, and the installed Python package reads the run's trace.
+# services (which log their start, session and exit), --version answers, and the installed
+# Python package reads the run's trace.
 #   install_test.sh BUILD_DIR
 set -euo pipefail
 build="$1"
@@ -19,6 +20,12 @@ run() { "${as_user[@]}" env TMPDIR="$work" HOME="$work" PYTHONPATH="$prefix/shar
 run "$prefix/bin/angio-run" --version | grep -q '^angio-run [0-9]'
 run "$prefix/bin/angio-run" "$prefix/share/angiocosim/configs/small.yaml" -q --set "run.output_dir=$work/run"
 grep -q '"status": "completed"' "$work/run/summary.json"
+# Each service logs where it listened, its session and its exit (the run directory's logs).
+for s in growth mechanics; do
+  for line in "angio-$s: listening on ipc://" "angio-$s: session [0-9a-f]* opened" "angio-$s: shut down (run completed)"; do
+    grep -q "$line" "$work/run/$s.log" || { echo "$s.log lacks '$line':"; cat "$work/run/$s.log"; exit 1; }
+  done
+done
 run /usr/bin/python3 -c "
 from angiocosim import trace, run
 with trace.open('$work/run/trace.pb') as t:
