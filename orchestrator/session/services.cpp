@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include <filesystem>
@@ -20,12 +21,21 @@ namespace fs = std::filesystem;
 
 // A failure here ($TMPDIR missing or not writable) is kept for start(): the run directory exists
 // by now, so it must end as a failed run with this reason, not as an exception from the setup.
+// An ipc socket path holds at most 107 bytes (sun_path): a $TMPDIR too long for
+// "angio-run-XXXXXX/mechanics.sock" (common on clusters) falls back to /tmp, and says so.
 SocketDir::SocketDir() {
   std::error_code ec;
-  const fs::path tmp = fs::temp_directory_path(ec);
+  fs::path tmp = fs::temp_directory_path(ec);
   if (ec) {
     problem_ = "no folder for the service sockets: $TMPDIR: " + ec.message();
     return;
+  }
+  constexpr std::size_t kMaxSocketPath = 107, kSuffix = sizeof("/angio-run-XXXXXX/mechanics.sock") - 1;
+  if (tmp.string().size() + kSuffix > kMaxSocketPath) {
+    note_ = "$TMPDIR (" + tmp.string() + ", " + std::to_string(tmp.string().size()) +
+            " characters) is too long for an ipc socket path (at most " + std::to_string(kMaxSocketPath) +
+            " bytes): the service sockets go to /tmp instead (set TMPDIR to a short folder to choose)";
+    tmp = "/tmp";
   }
   std::string tmpl = (tmp / "angio-run-XXXXXX").string();
   if (::mkdtemp(tmpl.data()) == nullptr)
@@ -130,6 +140,7 @@ void Services::end_handshake() {
 void Services::start(const std::string& run_id,
                      const std::function<void(const ServiceStart&)>& started) {
   sockets_.require();
+  if (!sockets_.note().empty()) std::fprintf(stderr, "angio-run: warning: %s\n", sockets_.note().c_str());
   try {
     for (Member* m : {&growth_, &mechanics_}) {
       m->link->spawn();

@@ -34,12 +34,15 @@ class SocketDir {
   SocketDir(const SocketDir&) = delete;
   SocketDir& operator=(const SocketDir&) = delete;
   const std::string& path() const { return path_; }
+  // Why the folder is not under $TMPDIR (empty when it is): printed as a warning.
+  const std::string& note() const { return note_; }
   // Throws std::runtime_error with the reason when the folder could not be made.
   void require() const;
 
  private:
   std::string path_;
   std::string problem_;
+  std::string note_;
 };
 
 class Services final : public CoupledServices {

@@ -394,6 +394,22 @@ TEST_F(E2e, ABadTmpdirIsAFailedRunWithItsCause) {
   EXPECT_EQ(json::parse(slurp(d / "summary.json"))["status"], "failed");
 }
 
+// A $TMPDIR too long for an ipc socket path (sun_path: 107 bytes; cluster job folders often are):
+// the sockets go to /tmp, the run completes, and stderr says why and how to choose.
+TEST_F(E2e, ATmpdirTooLongForIpcFallsBackToTmpAndSaysSo) {
+  const std::string long_tmp = dir_ + "/" + std::string(120, 't');
+  fs::create_directories(long_tmp);
+  const char* old_tmpdir = std::getenv("TMPDIR");
+  const std::string saved = old_tmpdir ? old_tmpdir : "";
+  ::setenv("TMPDIR", long_tmp.c_str(), 1);
+  auto run = start(fake_args("longtmp"), "longtmp");
+  if (old_tmpdir) ::setenv("TMPDIR", saved.c_str(), 1);
+  else ::unsetenv("TMPDIR");
+  EXPECT_EQ(run->wait(30), 0) << run->output();
+  EXPECT_NE(run->output().find("is too long for an ipc socket path"), std::string::npos) << run->output();
+  EXPECT_EQ(json::parse(slurp(fs::path(run_dir("longtmp")) / "summary.json"))["status"], "completed");
+}
+
 // A trace write that fails mid-run (here: beyond a file size limit, EFBIG, as a full disk gives
 // ENOSPC) is the orchestrator's failure with the system's reason: exit 3, FAILED names it.
 TEST_F(E2e, ATraceThatCannotBeWrittenFailsTheRunWithTheRealCause) {
