@@ -62,3 +62,7 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
   add_test(NAME Install.PrefixAsAnUnprivilegedUser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(Install.PrefixAsAnUnprivilegedUser PROPERTIES LABELS e2e TIMEOUT 300)
 endif()
+
+# tools/plot_run.py on synthetic runs: one, overlaid, a band, a running one, and a refusal.
+add_test(NAME PlotRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_run_test.py plot=${PROJECT_SOURCE_DIR}/tools/plot_run.py)
+set_tests_properties(PlotRun PROPERTIES LABELS unit TIMEOUT 120)
