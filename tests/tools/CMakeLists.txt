@@ -66,3 +66,10 @@ endif()
 # tools/plot_run.py on synthetic runs: one, overlaid, a band, a running one, and a refusal.
 add_test(NAME PlotRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_run_test.py plot=${PROJECT_SOURCE_DIR}/tools/plot_run.py)
 set_tests_properties(PlotRun PROPERTIES LABELS unit TIMEOUT 120)
+
+# The docs' command examples: angio-run lines dry-run, study lines dry-run, tools answer --help.
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME DocsCommands COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py
+           root=${PROJECT_SOURCE_DIR} bin=$<TARGET_FILE_DIR:angio-run>)
+  set_tests_properties(DocsCommands PROPERTIES LABELS unit TIMEOUT 300)
+endif()
