@@ -73,3 +73,10 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
            root=${PROJECT_SOURCE_DIR} bin=$<TARGET_FILE_DIR:angio-run>)
   set_tests_properties(DocsCommands PROPERTIES LABELS unit TIMEOUT 300)
 endif()
+
+# A run's ParaView series read by VTK's own readers (python3-vtk9): times, arrays, E = ½(FᵀF − I).
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME VtkReadsTheRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_reader_test.py
+           angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs)
+  set_tests_properties(VtkReadsTheRun PROPERTIES LABELS e2e TIMEOUT 120)
+endif()
