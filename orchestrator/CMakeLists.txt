@@ -26,7 +26,7 @@ add_library(angio_orchestrator
   session/session.cpp)
 target_include_directories(angio_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::checkpoint angio::geometry angio::model yaml-cpp
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB)
 add_library(angio::orchestrator ALIAS angio_orchestrator)
 
 add_executable(angio-run main.cpp)

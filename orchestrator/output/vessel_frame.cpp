@@ -1,4 +1,5 @@
 #include "orchestrator/output/vessel_frame.hpp"
+#include "orchestrator/output/vtk_writer.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -26,9 +27,13 @@ std::string attribute(const std::string& tag, const std::string& name) {
   return tag.substr(at + key.size(), end - at - key.size());
 }
 
-// Every binary DataArray of the file by name (write_vtp's layout: one base64 block each).
+// Every binary DataArray of the file by name (write_vtp's layout: one base64 block each, zlib
+// compressed when the file names vtkZLibDataCompressor, with a UInt64 byte count otherwise).
 std::map<std::string, RawArray> data_arrays(const std::string& path, const std::string& text) {
   std::map<std::string, RawArray> arrays;
+  const auto root = text.find("<VTKFile");
+  const bool compressed = root != std::string::npos &&
+                          attribute(text.substr(root, text.find('>', root) - root), "compressor") == "vtkZLibDataCompressor";
   for (std::size_t at = text.find("<DataArray"); at != std::string::npos; at = text.find("<DataArray", at + 1)) {
     const auto tag_end = text.find('>', at);
     const std::string tag = text.substr(at, tag_end - at);
@@ -37,6 +42,11 @@ std::map<std::string, RawArray> data_arrays(const std::string& path, const std::
     std::string b64;
     for (std::size_t i = tag_end + 1; i < close; ++i)
       if (!std::isspace(static_cast<unsigned char>(text[i]))) b64 += text[i];
+    if (compressed) {
+      arrays[attribute(tag, "Name")] = {attribute(tag, "type"),
+                                        decode_compressed_block(b64, path + ": array " + attribute(tag, "Name"))};
+      continue;
+    }
     std::string raw = base64_decode(b64);
     std::uint64_t size = 0;
     if (raw.size() < sizeof size) throw std::runtime_error(path + ": truncated array " + attribute(tag, "Name"));

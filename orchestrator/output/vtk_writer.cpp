@@ -1,7 +1,11 @@
 #include "orchestrator/output/vtk_writer.hpp"
 
 #include "orchestrator/output/atomic_file.hpp"
+#include "orchestrator/output/vessel_frame.hpp"
 
+#include <zlib.h>
+
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
@@ -19,14 +23,32 @@ std::string number(double v) {
   return std::string(buffer, r.ptr);
 }
 
-// One inline binary block: base64(UInt64 byte count + raw little-endian values).
+// VTK's own block size; zlib's fastest level: the vessel frames of a LAC run shrink about 2× at
+// ~100 MB/s, so a 20 MB frame costs ~0.2 s (level 6 gains a few % for 5× the time).
+constexpr std::uint64_t kBlockBytes = 32768;
+constexpr int kZlibLevel = Z_BEST_SPEED;
+
+// One inline compressed array: base64(header) + base64(compressed blocks), as described in the
+// header file.
 template <typename T>
 std::string binary_block(const std::vector<T>& values) {
   const std::uint64_t bytes = values.size() * sizeof(T);
-  std::vector<unsigned char> raw(sizeof bytes + bytes);
-  std::memcpy(raw.data(), &bytes, sizeof bytes);
-  if (bytes) std::memcpy(raw.data() + sizeof bytes, values.data(), bytes);
-  return base64_encode(raw.data(), raw.size());
+  const auto* raw = reinterpret_cast<const unsigned char*>(values.data());
+  const std::uint64_t blocks = (bytes + kBlockBytes - 1) / kBlockBytes;
+  std::vector<std::uint64_t> header{blocks, kBlockBytes, bytes % kBlockBytes};
+  std::vector<unsigned char> packed;
+  for (std::uint64_t b = 0; b < blocks; ++b) {
+    const uLong in = uLong(std::min(kBlockBytes, bytes - b * kBlockBytes));
+    uLongf out = compressBound(in);
+    const std::size_t at = packed.size();
+    packed.resize(at + out);
+    if (compress2(packed.data() + at, &out, raw + b * kBlockBytes, in, kZlibLevel) != Z_OK)
+      throw std::runtime_error("VTK output: zlib could not compress a block");
+    packed.resize(at + out);
+    header.push_back(out);
+  }
+  return base64_encode(reinterpret_cast<const unsigned char*>(header.data()), header.size() * sizeof(std::uint64_t)) +
+         base64_encode(packed.data(), packed.size());
 }
 
 template <typename T>
@@ -69,7 +91,8 @@ void time_field(std::ostream& out, double time) {
 
 const char* kHeader =
     "<?xml version=\"1.0\"?>\n"
-    "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+    "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+    "compressor=\"vtkZLibDataCompressor\">\n";
 
 std::string header(const char* type) {
   char buffer[256];
@@ -98,6 +121,45 @@ std::string base64_encode(const unsigned char* data, std::size_t size) {
     out += table[(v >> 12) & 63];
     out += i + 1 < size ? table[(v >> 6) & 63] : '=';
     out += '=';
+  }
+  return out;
+}
+
+std::string decode_compressed_block(const std::string& text, const std::string& what) {
+  auto fail = [&](const char* why) { return std::runtime_error(what + ": " + why); };
+  constexpr std::size_t kFixed = 3 * sizeof(std::uint64_t);  // 24 bytes = 32 base64 characters
+  if (text.size() < 32) throw fail("truncated compressed array");
+  std::uint64_t fixed[3];
+  std::memcpy(fixed, base64_decode(text.substr(0, 32)).data(), kFixed);
+  const std::uint64_t blocks = fixed[0], block = fixed[1], last = fixed[2];
+  if (blocks > (1u << 26) || (blocks && (block == 0 || block > (1u << 30))) || last > block)
+    throw fail("implausible compression header");
+  const std::size_t header_bytes = kFixed + blocks * sizeof(std::uint64_t);
+  const std::size_t header_chars = (header_bytes + 2) / 3 * 4;
+  if (text.size() < header_chars) throw fail("truncated compression header");
+  const std::string header = base64_decode(text.substr(0, header_chars));
+  const std::string packed = base64_decode(text.substr(header_chars));
+  std::uint64_t total = 0;
+  for (std::uint64_t b = 0; b < blocks; ++b) {
+    std::uint64_t csize = 0;
+    std::memcpy(&csize, header.data() + kFixed + b * sizeof csize, sizeof csize);
+    total += csize;
+  }
+  if (total != packed.size()) throw fail("the compressed sizes do not add up to the data");
+  std::string out;
+  std::size_t at = 0;
+  for (std::uint64_t b = 0; b < blocks; ++b) {
+    std::uint64_t csize = 0;
+    std::memcpy(&csize, header.data() + kFixed + b * sizeof csize, sizeof csize);
+    uLongf size = uLongf(b + 1 == blocks && last ? last : block);
+    if (at + csize > packed.size()) throw fail("a compressed block runs past the data");
+    const std::size_t start = out.size();
+    out.resize(start + size);
+    if (uncompress(reinterpret_cast<Bytef*>(out.data() + start), &size,
+                   reinterpret_cast<const Bytef*>(packed.data() + at), uLong(csize)) != Z_OK)
+      throw fail("a block does not decompress");
+    out.resize(start + size);
+    at += csize;
   }
   return out;
 }

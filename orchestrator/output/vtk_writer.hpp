@@ -1,9 +1,12 @@
 #pragma once
 // ParaView output in the VTK XML formats: UnstructuredGrid (.vtu) for the gel mesh, PolyData
 // (.vtp) for the vessel network, and a Collection (.pvd) that lists the frames with their times.
-// Arrays are inline base64 "binary" with a UInt64 size header (read by every VTK XML reader):
-// Float64 on the mesh, Float32 on the vessel network (its files are the largest of a run), Int32
-// connectivity. Each file also carries its time as the FieldData array "TimeValue".
+// Arrays are inline base64 "binary", zlib-compressed (vtkZLibDataCompressor, read by every VTK XML
+// reader: ParaView, VisIt, meshio, VTK's own): each array is a UInt64 header [number of blocks,
+// block size, size of the last partial block (0: full), compressed size of each block], base64
+// on its own, followed by the compressed blocks, base64. Float64 on the mesh, Float32 on the
+// vessel network (its files are the largest of a run), Int32 connectivity. Each file also carries
+// its time as the FieldData array "TimeValue".
 #include <array>
 #include <cstdint>
 #include <string>
@@ -44,5 +47,9 @@ class PvdCollection {
 };
 
 std::string base64_encode(const unsigned char* data, std::size_t size);
+
+// The uncompressed bytes of one zlib-compressed inline array (the layout above), from its base64
+// text; throws std::runtime_error naming `what` when the text is not such an array.
+std::string decode_compressed_block(const std::string& base64_text, const std::string& what);
 
 }  // namespace angio::orchestrator

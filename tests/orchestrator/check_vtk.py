@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Validates the ParaView files of a run directory against the VTK XML file format, independently
 of the C++ writer: parses mesh.pvd / vessels.pvd, every frame they list, decodes each inline binary
-array (base64 of a UInt64 byte count + little-endian values) and checks sizes, connectivity,
+array (base64 of a UInt64 byte count + little-endian values, or zlib-compressed blocks behind a
+vtkZLibDataCompressor header) and checks sizes, connectivity,
 offsets, cell types and that each file's TimeValue equals its timestep in the collection.
 
   check_vtk.py RUN_DIR [--require-mesh-arrays a,b] [--frames N]
@@ -14,6 +15,7 @@ import os
 import struct
 import sys
 import xml.etree.ElementTree as ET
+import zlib
 
 TYPES = {"Float64": ("d", 8), "Float32": ("f", 4), "Int64": ("q", 8), "Int32": ("i", 4),
          "UInt8": ("B", 1), "UInt32": ("I", 4), "UInt64": ("Q", 8)}
@@ -26,7 +28,29 @@ class Invalid(Exception):
     pass
 
 
-def decode(array, header_type):
+def decompress(name, text, hcode, hsize):
+    """vtkZLibDataCompressor inline layout: base64(header) + base64(blocks); header = [blocks,
+    block size, last partial block size (0: full), compressed size of each block]."""
+    first = base64.b64decode(text[:4 * math.ceil(3 * hsize / 3)], validate=True)[:3 * hsize]
+    blocks, block, last = struct.unpack(f"<3{hcode}", first)
+    header_chars = 4 * math.ceil((3 + blocks) * hsize / 3)
+    header = base64.b64decode(text[:header_chars], validate=True)
+    sizes = struct.unpack(f"<{blocks}{hcode}", header[3 * hsize:(3 + blocks) * hsize])
+    packed = base64.b64decode(text[header_chars:], validate=True)
+    if sum(sizes) != len(packed):
+        raise Invalid(f"array {name}: compressed sizes {sum(sizes)} != data {len(packed)} bytes")
+    out, at = b"", 0
+    for i, size in enumerate(sizes):
+        chunk = zlib.decompress(packed[at:at + size])
+        expected = last if (i == blocks - 1 and last) else block
+        if len(chunk) != expected:
+            raise Invalid(f"array {name}: block {i} decompresses to {len(chunk)} bytes, header says {expected}")
+        out += chunk
+        at += size
+    return out
+
+
+def decode(array, header_type, compressor=None):
     fmt = array.get("format")
     kind = array.get("type")
     if kind not in TYPES:
@@ -37,8 +61,15 @@ def decode(array, header_type):
         return [float(v) for v in text.split()]
     if fmt != "binary":
         raise Invalid(f"array {array.get('Name')}: format {fmt} not handled")
-    raw = base64.b64decode(text, validate=True)
     hcode, hsize = TYPES[header_type]
+    if compressor == "vtkZLibDataCompressor":
+        data = decompress(array.get("Name"), "".join(text.split()), hcode, hsize)
+        if len(data) % size:
+            raise Invalid(f"array {array.get('Name')}: {len(data)} bytes is not a whole number of {kind}")
+        return list(struct.unpack(f"<{len(data) // size}{code}", data))
+    if compressor:
+        raise Invalid(f"array {array.get('Name')}: compressor {compressor} not handled")
+    raw = base64.b64decode(text, validate=True)
     (nbytes,) = struct.unpack("<" + hcode, raw[:hsize])
     if nbytes != len(raw) - hsize or nbytes % size:
         raise Invalid(f"array {array.get('Name')}: header says {nbytes} bytes, block has {len(raw) - hsize}")
@@ -69,7 +100,7 @@ def check_dataset(path, kind, timestep):
         raise Invalid(f"{path}: byte_order {root.get('byte_order')}")
     header_type = root.get("header_type", "UInt32")
     for a in root.iter("DataArray"):
-        VALUES[a] = decode(a, header_type)
+        VALUES[a] = decode(a, header_type, root.get("compressor"))
     grid = root.find(kind)
     times = [VALUES[a] for a in grid.findall("FieldData/DataArray") if a.get("Name") == "TimeValue"]
     if len(times) != 1 or len(times[0]) != 1 or abs(times[0][0] - timestep) > 1e-12 * max(1, abs(timestep)):

@@ -99,18 +99,21 @@ TEST(ReplayE2e, FramesRebuiltFromSlimAndFullTracesEqualTheWrittenOnes) {
   // Both runs wrote the same frames (the trace mode changes the trace only).
   expect_same_frames(dir + "/reference", dir + "/full");
 
-  // One float changed in a referenced frame: the rebuild names the file and the digest.
+  // One character of a referenced frame's compressed points changed: the rebuild names the file
+  // (the block fails zlib's check, or decodes to a network that fails the trace's digest).
   const fs::path frame = dir + "/reference/frames/vessels_0001.vtp";
   std::string text = file_bytes(frame);
   const auto at = text.find("Name=\"Points\"");
   ASSERT_NE(at, std::string::npos);
-  const auto data = text.find('\n', at) + 40;  // 10 spaces of indent, then past the size header
+  const auto data = text.find("</DataArray>", at) - 20;  // inside the compressed blocks
   text[data] = text[data] == 'A' ? 'B' : 'A';
   std::ofstream(frame, std::ios::binary) << text;
   const Output bad = run_command(std::string(ANGIO_TRACE_EXE) + " frames " + dir + "/reference/trace.pb --out " + dir +
                                  "/bad");
   EXPECT_EQ(bad.status, 2) << bad.text;
-  EXPECT_NE(bad.text.find("vessels_0001.vtp: its network differs"), std::string::npos) << bad.text;
+  EXPECT_NE(bad.text.find("vessels_0001.vtp"), std::string::npos) << bad.text;
+  EXPECT_TRUE(bad.text.find("its network differs") != std::string::npos ||
+              bad.text.find("does not decompress") != std::string::npos) << bad.text;
   fs::remove_all(dir);
 }
 #else
