@@ -286,157 +286,195 @@ struct Counts {
   double slowest = 0;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"angio-fuzz-messages: mutated requests against a real service process"};
-  std::string service, trace_path, channel, json_out, keep_dir = fs::temp_directory_path() / "angio-fuzz-messages";
+struct Options {
+  std::string service, trace, channel, json, keep = fs::temp_directory_path() / "angio-fuzz-messages";
+  std::vector<std::string> service_args;
   std::uint64_t count = 100000, seed = 1;
   double silence = 10;
-  std::vector<std::string> service_args;
-  app.add_option("--service", service, "the service executable")->required();
-  app.add_option("--service-arg", service_args, "one more argument for the service (repeatable)")->allow_extra_args(false);
-  app.add_option("--trace", trace_path, "a recorded trace whose requests are the valid corpus")->required();
-  app.add_option("--channel", channel, "growth or mechanics")->required();
-  app.add_option("--count", count, "mutants to send");
-  app.add_option("--seed", seed, "random seed (the sequence of mutants is deterministic)");
-  app.add_option("--silence", silence, "seconds without any message (reply or heartbeat) that count as a hang");
-  app.add_option("--keep", keep_dir, "folder for failing mutants and the service logs");
-  app.add_option("--json", json_out, "write the counts here");
-  CLI11_PARSE(app, argc, argv);
-  // Mutants carry invalid UTF-8 in string fields by design; protobuf would log each one.
-  pb::SetLogHandler(nullptr);
+};
 
+// The valid requests of one channel of a recorded trace (Init first, Shutdown left out).
+std::vector<v1::Envelope> read_corpus(const Options& o) {
   std::vector<v1::Envelope> corpus;
-  for (const auto& rec : angio::protocol::read_trace(trace_path).records)
-    if (rec.channel() == channel && rec.direction() == v1::REQUEST) {
+  for (const auto& rec : angio::protocol::read_trace(o.trace).records)
+    if (rec.channel() == o.channel && rec.direction() == v1::REQUEST) {
       v1::Envelope e = angio::protocol::record_envelope(rec);
       if (!e.has_shutdown()) corpus.push_back(std::move(e));
     }
-  if (corpus.empty() || !corpus.front().has_init()) {
-    std::cerr << "angio-fuzz-messages: " << trace_path << " has no " << channel << " session starting with Init\n";
-    return 2;
+  if (corpus.empty() || !corpus.front().has_init())
+    throw std::runtime_error(o.trace + " has no " + o.channel + " session starting with Init");
+  return corpus;
+}
+
+// The loop: a fresh service per episode, the recording in order, mutants in between.
+class Fuzzer {
+ public:
+  Fuzzer(Options o, std::vector<v1::Envelope> corpus) : o_(std::move(o)), corpus_(std::move(corpus)), rng_(o_.seed) {}
+
+  // Returns the exit status: 0 no failure, 1 failures, 2 the service does not take the recording.
+  int run() {
+    fs::create_directories(o_.keep);
+    new_episode();
+    while (n_.mutants < o_.count) {
+      if (cursor_ >= corpus_.size()) new_episode();
+      const bool ok = cursor_ > 0 && coin(rng_, 0.75) ? send_mutant() : send_next_valid();  // ~3 mutants per valid one
+      if (!ok) return 2;
+    }
+    svc_.reset();
+    return n_.failures == 0 ? 0 : 1;
   }
-  fs::create_directories(keep_dir);
-  Rng rng(seed);
-  Counts n;
-  const auto t_start = std::chrono::steady_clock::now();
-  std::unique_ptr<Service> svc;
-  std::size_t cursor = 0;
-  SessionShape shape = SessionShape::of(corpus.front());
-  auto new_episode = [&] {
-    svc.reset();
-    std::vector<std::string> command{service};
-    command.insert(command.end(), service_args.begin(), service_args.end());
-    svc = std::make_unique<Service>(command, keep_dir, silence);
-    cursor = 0;
-    shape = SessionShape::of(corpus.front());
-    ++n.episodes;
-  };
-  auto fail = [&](const std::string& why, const std::string& bytes) {
-    ++n.failures;
-    const std::string file = keep_dir + "/failure" + std::to_string(n.failures) + ".bin";
+  void report(double wall) const;
+
+ private:
+  void new_episode() {
+    svc_.reset();
+    std::vector<std::string> command{o_.service};
+    command.insert(command.end(), o_.service_args.begin(), o_.service_args.end());
+    svc_ = std::make_unique<Service>(command, o_.keep, o_.silence);
+    cursor_ = 0;
+    shape_ = SessionShape::of(corpus_.front());
+    ++n_.episodes;
+  }
+
+  void fail(const std::string& why, const std::string& bytes) {
+    ++n_.failures;
+    const std::string file = o_.keep + "/failure" + std::to_string(n_.failures) + ".bin";
     std::ofstream(file, std::ios::binary) << bytes;
-    std::cerr << "FAILURE after " << n.mutants << " mutants: " << why << " (mutant: " << file << ")\n"
-              << svc->log_tail() << "\n";
-  };
-  new_episode();
-  while (n.mutants < count) {
-    if (cursor >= corpus.size()) new_episode();
-    if (cursor > 0 && coin(rng, 0.75)) {  // three mutants per valid request on average
-      // A mutant of a recorded request (the next one, or any), bytes or one field.
-      const v1::Envelope& base = coin(rng, 0.7) ? corpus[cursor] : corpus[pick(rng, corpus.size())];
-      v1::Envelope mutant = base;
-      std::string bytes;
-      bool structured = coin(rng, 0.6);
-      if (structured) {
-        const auto how = pick(rng, 20);  // header changes rarely: an accepted one ends the episode
-        if (how == 0) *mutant.mutable_run_id() = noise(rng, pick(rng, 20));
-        else if (how == 1) mutant.set_step(std::uint32_t(extreme_int(rng, mutant.step())));
-        else if (how == 2) mutant.set_protocol_version(std::uint32_t(pick(rng, 4)));
-        else if (how == 3) {  // another request's body under this header
-          const v1::Envelope& other = corpus[pick(rng, corpus.size())];
-          const auto* f = other.GetDescriptor()->FindFieldByNumber(int(other.body_case()));
-          if (f) mutant.GetReflection()->MutableMessage(&mutant, f)->CopyFrom(other.GetReflection()->GetMessage(other, f));
-        } else {
-          for (int k = int(pick(rng, 3)) + 1; k > 0; --k) mutate_field(rng, mutant);
-        }
-        bytes = mutant.SerializeAsString();
-      } else {
-        bytes = mutate_bytes(rng, base.SerializeAsString());
-      }
-      // What the service will see: the mutant parsed as it will parse it (bytes may still be one).
-      v1::Envelope seen;
-      const bool is_envelope = seen.ParseFromString(bytes) && angio::protocol::is_request(seen);
-      if (is_envelope && seen.has_shutdown()) continue;  // a valid Shutdown would end the session
-      if (++n.mutants % 10000 == 0)  // a long run shows where it is, and what it found so far
-        std::fprintf(stderr, "angio-fuzz-messages %s: %llu mutants, %llu failures\n", channel.c_str(),
-                     (unsigned long long)n.mutants, (unsigned long long)n.failures);
-      const Answer a = svc->send(bytes);
-      n.slowest = std::max(n.slowest, a.seconds);
-      const std::string why = judge(is_envelope ? &seen : nullptr, a, shape);
-      if (!why.empty() || !svc->running()) {
-        fail(why.empty() ? "the service " + svc->exit_description() : why, bytes);
-        new_episode();
-        continue;
-      }
-      if (a.envelope.has_error()) {
-        ++n.refused;
-        ++n.codes[v1::ErrorCode_Name(a.envelope.error().code())];
-      } else {
-        ++n.accepted;
-        if (seen.has_init()) shape = SessionShape::of(seen);
-        // The accepted mutant took the place of the recorded requests up to its (step, iteration):
-        // skip those, which the service would now refuse as repeated.
-        auto key = [](const v1::Envelope& e) { return std::pair{e.step(), e.iteration()}; };
-        while (cursor < corpus.size() && key(corpus[cursor]) <= key(seen)) ++cursor;
-      }
-      continue;
+    std::cerr << "FAILURE after " << n_.mutants << " mutants: " << why << " (mutant: " << file << ")\n"
+              << svc_->log_tail() << "\n";
+  }
+
+  // A mutant of a recorded request (mostly the next one): one to three fields, a header field,
+  // another request's body, or its bytes.
+  std::string make_mutant() {
+    const v1::Envelope& base = coin(rng_, 0.7) ? corpus_[cursor_] : corpus_[pick(rng_, corpus_.size())];
+    if (!coin(rng_, 0.6)) return mutate_bytes(rng_, base.SerializeAsString());
+    v1::Envelope mutant = base;
+    const auto how = pick(rng_, 20);  // header changes rarely: an accepted one ends the episode
+    if (how == 0) *mutant.mutable_run_id() = noise(rng_, pick(rng_, 20));
+    else if (how == 1) mutant.set_step(std::uint32_t(extreme_int(rng_, mutant.step())));
+    else if (how == 2) mutant.set_protocol_version(std::uint32_t(pick(rng_, 4)));
+    else if (how == 3) {  // another request's body under this header
+      const v1::Envelope& other = corpus_[pick(rng_, corpus_.size())];
+      const auto* f = other.GetDescriptor()->FindFieldByNumber(int(other.body_case()));
+      if (f) mutant.GetReflection()->MutableMessage(&mutant, f)->CopyFrom(other.GetReflection()->GetMessage(other, f));
+    } else {
+      for (int k = int(pick(rng_, 3)) + 1; k > 0; --k) mutate_field(rng_, mutant);
     }
-    // The next valid request of the recording.
-    const v1::Envelope& request = corpus[cursor++];
-    const std::string bytes = request.SerializeAsString();
-    const Answer a = svc->send(bytes);
-    ++n.valid;
-    if (!svc->running() || !a.answered) {
-      const std::string how = svc->running() ? "no answer within " + std::to_string(int(silence)) + " s (a hang)"
-                                             : "the service " + svc->exit_description();
-      fail("valid request " + angio::protocol::body_kind(request) + ": " + how, bytes);
-      if (cursor == 1) {  // the recorded Init itself: nothing to fuzz against
-        std::cerr << "angio-fuzz-messages: the service does not take the recorded Init; stopping\n";
-        return 2;
-      }
+    return mutant.SerializeAsString();
+  }
+
+  bool send_mutant() {
+    const std::string bytes = make_mutant();
+    v1::Envelope seen;  // the mutant as the service will parse it (bytes may still be a request)
+    const bool is_request = seen.ParseFromString(bytes) && angio::protocol::is_request(seen);
+    if (is_request && seen.has_shutdown()) return true;  // a valid Shutdown would end the session
+    if (++n_.mutants % 10000 == 0)  // a long run shows where it is, and what it found so far
+      std::fprintf(stderr, "angio-fuzz-messages %s: %llu mutants, %llu failures\n", o_.channel.c_str(),
+                   (unsigned long long)n_.mutants, (unsigned long long)n_.failures);
+    const Answer a = svc_->send(bytes);
+    n_.slowest = std::max(n_.slowest, a.seconds);
+    const std::string why = judge(is_request ? &seen : nullptr, a, shape_);
+    if (!why.empty() || !svc_->running()) {
+      fail(why.empty() ? "the service " + svc_->exit_description() : why, bytes);
       new_episode();
-      continue;
+    } else if (a.envelope.has_error()) {
+      ++n_.refused;
+      ++n_.codes[v1::ErrorCode_Name(a.envelope.error().code())];
+    } else {
+      accepted(seen);
     }
-    const std::string why = judge(&request, a, shape);
+    return true;
+  }
+
+  // An accepted mutant took the place of the recorded requests up to its (step, iteration):
+  // skip those, which the service would now refuse as repeated.
+  void accepted(const v1::Envelope& seen) {
+    ++n_.accepted;
+    if (seen.has_init()) shape_ = SessionShape::of(seen);
+    auto key = [](const v1::Envelope& e) { return std::pair{e.step(), e.iteration()}; };
+    while (cursor_ < corpus_.size() && key(corpus_[cursor_]) <= key(seen)) ++cursor_;
+  }
+
+  // False when the service does not even take the recorded Init (nothing to fuzz against).
+  bool send_next_valid() {
+    const v1::Envelope& request = corpus_[cursor_++];
+    const std::string bytes = request.SerializeAsString();
+    const Answer a = svc_->send(bytes);
+    ++n_.valid;
+    if (!svc_->running() || !a.answered) {
+      const std::string how = svc_->running() ? "no answer within " + std::to_string(int(o_.silence)) + " s (a hang)"
+                                              : "the service " + svc_->exit_description();
+      fail("valid request " + angio::protocol::body_kind(request) + ": " + how, bytes);
+      if (cursor_ == 1) return false;
+      new_episode();
+      return true;
+    }
     if (a.parsed && a.envelope.has_error()) {  // an accepted mutant moved the session on
-      ++n.ends[v1::ErrorCode_Name(a.envelope.error().code()) + ": " + a.envelope.error().reason().substr(0, 60)];
-      cursor = corpus.size();
-      continue;
+      ++n_.ends[v1::ErrorCode_Name(a.envelope.error().code()) + ": " + a.envelope.error().reason().substr(0, 60)];
+      cursor_ = corpus_.size();
+      return true;
     }
+    const std::string why = judge(&request, a, shape_);
     if (!why.empty()) {
       fail("valid request " + angio::protocol::body_kind(request) + ": " + why, bytes);
       new_episode();
     }
+    return true;
   }
-  svc.reset();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  Options o_;
+  std::vector<v1::Envelope> corpus_;
+  Rng rng_;
+  Counts n_;
+  std::unique_ptr<Service> svc_;
+  std::size_t cursor_ = 0;
+  SessionShape shape_;
+};
+
+void Fuzzer::report(double wall) const {
   std::printf("angio-fuzz-messages %s: %llu mutants (seed %llu): %llu refused with a reason, %llu accepted as "
               "valid requests, %llu failures; %llu valid requests, %llu service processes; slowest answer %.2f s, "
               "%.1f s in all\n",
-              channel.c_str(), (unsigned long long)n.mutants, (unsigned long long)seed, (unsigned long long)n.refused,
-              (unsigned long long)n.accepted, (unsigned long long)n.failures, (unsigned long long)n.valid,
-              (unsigned long long)n.episodes, n.slowest, wall);
-  for (const auto& [code, k] : n.codes) std::printf("  %-20s %llu\n", code.c_str(), (unsigned long long)k);
+              o_.channel.c_str(), (unsigned long long)n_.mutants, (unsigned long long)o_.seed,
+              (unsigned long long)n_.refused, (unsigned long long)n_.accepted, (unsigned long long)n_.failures,
+              (unsigned long long)n_.valid, (unsigned long long)n_.episodes, n_.slowest, wall);
+  for (const auto& [code, k] : n_.codes) std::printf("  %-20s %llu\n", code.c_str(), (unsigned long long)k);
   std::printf("episodes ended by a refused valid request (an accepted mutant had moved the session on):\n");
-  for (const auto& [why, k] : n.ends) std::printf("  %6llu  %s\n", (unsigned long long)k, why.c_str());
-  if (!json_out.empty()) {
-    nlohmann::json j{{"channel", channel}, {"mutants", n.mutants}, {"seed", seed}, {"refused", n.refused},
-                     {"accepted", n.accepted}, {"failures", n.failures}, {"valid_requests", n.valid},
-                     {"service_processes", n.episodes}, {"slowest_s", n.slowest}, {"wall_s", wall},
-                     {"error_codes", n.codes}};
-    std::ofstream(json_out) << j.dump(1) << "\n";
+  for (const auto& [why, k] : n_.ends) std::printf("  %6llu  %s\n", (unsigned long long)k, why.c_str());
+  if (o_.json.empty()) return;
+  nlohmann::json j{{"channel", o_.channel}, {"mutants", n_.mutants}, {"seed", o_.seed}, {"refused", n_.refused},
+                   {"accepted", n_.accepted}, {"failures", n_.failures}, {"valid_requests", n_.valid},
+                   {"service_processes", n_.episodes}, {"slowest_s", n_.slowest}, {"wall_s", wall},
+                   {"error_codes", n_.codes}};
+  std::ofstream(o_.json) << j.dump(1) << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"angio-fuzz-messages: mutated requests against a real service process"};
+  Options o;
+  app.add_option("--service", o.service, "the service executable")->required();
+  app.add_option("--service-arg", o.service_args, "one more argument for the service (repeatable)")->allow_extra_args(false);
+  app.add_option("--trace", o.trace, "a recorded trace whose requests are the valid corpus")->required();
+  app.add_option("--channel", o.channel, "growth or mechanics")->required();
+  app.add_option("--count", o.count, "mutants to send");
+  app.add_option("--seed", o.seed, "random seed (the sequence of mutants is deterministic)");
+  app.add_option("--silence", o.silence, "seconds without any message (reply or heartbeat) that count as a hang");
+  app.add_option("--keep", o.keep, "folder for failing mutants and the service logs");
+  app.add_option("--json", o.json, "write the counts here");
+  CLI11_PARSE(app, argc, argv);
+  pb::SetLogHandler(nullptr);  // mutants carry invalid UTF-8 in string fields by design
+  try {
+    Fuzzer fuzzer(o, read_corpus(o));
+    const auto t0 = std::chrono::steady_clock::now();
+    const int status = fuzzer.run();
+    if (status == 2) std::cerr << "angio-fuzz-messages: the service does not take the recorded Init; stopping\n";
+    fuzzer.report(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return status;
+  } catch (const std::exception& e) {
+    std::cerr << "angio-fuzz-messages: " << e.what() << "\n";
+    return 2;
   }
-  return n.failures == 0 ? 0 : 1;
 }
