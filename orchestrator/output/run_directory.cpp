@@ -8,6 +8,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
+#include "protocol/trace.hpp"
+
 namespace angio::orchestrator {
 
 namespace fs = std::filesystem;
@@ -64,16 +68,67 @@ void RunDirectory::finish(const std::string& status, const std::string& reason,
   partial_ = final_;
 }
 
+namespace {
+
+// stats.csv's columns, in order: the one home of their names, types, units and meanings. The
+// header line and the CSVW sidecar (stats.csv-metadata.json) are both made from it.
+struct StatsColumn {
+  const char* name;
+  const char* datatype;
+  const char* unit;
+  const char* description;
+};
+constexpr StatsColumn kStatsColumns[] = {
+    {"step", "integer", "1", "growth step n (0: the initial state)"},
+    {"time", "double", "d", "end time t_n of the step, days since seeding"},
+    {"tips", "integer", "1", "active growing tips"},
+    {"stress_sprouts", "integer", "1", "sprouts exerting active stress (active and wall-stopped tips)"},
+    {"segments", "integer", "1", "vessel segments"},
+    {"length", "double", "µm", "total vessel length"},
+    {"branch_points", "integer", "1", "branch points"},
+    {"anastomoses", "integer", "1", "anastomoses"},
+    {"phi", "double", "1", "mean vessel volume fraction φ over the elements"},
+    {"exx", "double", "1", "contraction along x: u_x(0, Y, Z)/X, > 0 when the gel shrinks"},
+    {"eyy", "double", "1", "contraction along y: u_y(X, 0, Z)/Y, > 0 when the gel shrinks"},
+    {"ezz", "double", "1", "contraction along z: u_z(X, Y, 0)/Z, > 0 when the gel shrinks"},
+    {"newton_iterations", "integer", "1", "Newton iterations of the step's solves"},
+    {"growth_compute_s", "double", "s", "growth service compute time of the step"},
+    {"growth_wait_s", "double", "s", "time the orchestrator waited for growth (compute + transfer)"},
+    {"mechanics_compute_s", "double", "s", "mechanics service compute time of the step"},
+    {"mechanics_wait_s", "double", "s", "time the orchestrator waited for mechanics (compute + transfer)"},
+    {"wall_s", "double", "s", "wall time of the whole step"},
+};
+
+// W3C "CSV on the Web" metadata next to the table: pandas, R and CSVW tools read the units and
+// meanings from it, and the CSV itself stays a plain table.
+void write_stats_metadata(const std::string& csv_path) {
+  nlohmann::json columns = nlohmann::json::array();
+  for (const auto& c : kStatsColumns)
+    columns.push_back({{"name", c.name}, {"titles", c.name}, {"datatype", c.datatype}, {"unit", c.unit},
+                       {"dc:description", c.description}});
+  const nlohmann::json meta{{"@context", "http://www.w3.org/ns/csvw"},
+                            {"url", fs::path(csv_path).filename().string()},
+                            {"dc:creator", "angiocosim " + protocol::build_id()},
+                            {"tableSchema", {{"columns", columns}}}};
+  write_file_atomically(csv_path + "-metadata.json", meta.dump(1) + "\n");
+}
+
+}  // namespace
+
 const char* StatsTable::header() {
-  return "step,time,tips,stress_sprouts,segments,length,branch_points,anastomoses,phi,"
-         "exx,eyy,ezz,newton_iterations,growth_compute_s,growth_wait_s,mechanics_compute_s,"
-         "mechanics_wait_s,wall_s";
+  static const std::string line = [] {
+    std::string s;
+    for (const auto& c : kStatsColumns) s += (s.empty() ? "" : ",") + std::string(c.name);
+    return s;
+  }();
+  return line.c_str();
 }
 
 StatsTable::StatsTable(const std::string& path) : path_(path), out_(path) {
   if (!out_) throw std::runtime_error(path + ": cannot write");
   out_ << header() << "\n";
   out_.flush();
+  write_stats_metadata(path);
 }
 
 StatsTable StatsTable::continue_after(const std::string& path, std::uint32_t last_step) {

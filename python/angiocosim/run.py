@@ -4,7 +4,8 @@ the resolved config and the frame series, for a finished, failed, interrupted or
     from angiocosim import run
     r = run.load("runs/lac")               # or runs/lac.partial while it runs
     r.status                               # completed | failed | interrupted | running
-    r.stats["time"], r.stats["eyy"]        # numpy arrays, one value per step (units: r.units)
+    r.stats["time"], r.stats["eyy"]        # numpy arrays, one value per step
+    r.units["time"], r.descriptions["eyy"] # from stats.csv-metadata.json (CSV on the Web)
     r.summary["contraction"]["eyy"]        # summary.json (None while running)
     r.frames["mesh"]                       # [(time, absolute path of the .vtu), ...]
     r.dataframe()                          # stats as a pandas DataFrame (needs python3-pandas)
@@ -15,11 +16,6 @@ import os
 import xml.etree.ElementTree as ET
 
 import numpy as np
-
-# What stats.csv's columns are in (summary.json's "units" says the same for the summary).
-UNITS = {"step": "-", "time": "d", "tips": "-", "stress_sprouts": "-", "segments": "-", "length": "µm",
-         "branch_points": "-", "anastomoses": "-", "phi": "-", "exx": "-", "eyy": "-", "ezz": "-",
-         "newton_iterations": "-"}
 
 
 class Run:
@@ -35,7 +31,14 @@ class Run:
         self.frames = {kind: self._series(kind) for kind in ("mesh", "vessels")}
         config = os.path.join(path, "config.yaml")
         self.config_yaml = open(config).read() if os.path.exists(config) else ""
-        self.units = dict(UNITS, **{k: "s" for k in self.stats if k.endswith("_s")})
+        # Units and meanings of stats.csv's columns, from its CSVW sidecar (written by angio-run).
+        self.units, self.descriptions = {}, {}
+        meta = os.path.join(path, "stats.csv-metadata.json")
+        if os.path.exists(meta):
+            with open(meta) as f:
+                for column in json.load(f)["tableSchema"]["columns"]:
+                    self.units[column["name"]] = column["unit"]
+                    self.descriptions[column["name"]] = column["dc:description"]
 
     def _stats(self):
         path = os.path.join(self.path, "stats.csv")

@@ -97,7 +97,7 @@ TEST_F(E2e, FakeRunWritesTheRunDirectory) {
   ASSERT_EQ(run->wait(60), 0) << run->output();
   const fs::path d = run_dir("ok");
   EXPECT_FALSE(fs::exists(d.string() + ".partial"));
-  for (const char* f : {"config.yaml", "trace.pb", "stats.csv", "summary.json", "mesh.pvd",
+  for (const char* f : {"config.yaml", "trace.pb", "stats.csv", "stats.csv-metadata.json", "summary.json", "mesh.pvd",
                         "vessels.pvd", "growth.log", "mechanics.log"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   EXPECT_FALSE(fs::exists(d / "FAILED"));
@@ -126,6 +126,15 @@ TEST_F(E2e, FakeRunWritesTheRunDirectory) {
                                std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")));
   for (const char* key : {"time", "length", "contraction", "phi", "wall_time_s"})
     EXPECT_TRUE(s["units"].contains(key)) << key;
+  // stats.csv's CSVW sidecar names every column of the header, in order, with a unit.
+  const json meta = json::parse(slurp(d / "stats.csv-metadata.json"));
+  EXPECT_EQ(meta["url"], "stats.csv");
+  ASSERT_EQ(meta["tableSchema"]["columns"].size(), rows[0].size());
+  for (std::size_t i = 0; i < rows[0].size(); ++i) {
+    EXPECT_EQ(meta["tableSchema"]["columns"][i]["name"], rows[0][i]);
+    EXPECT_FALSE(meta["tableSchema"]["columns"][i]["unit"].get<std::string>().empty()) << rows[0][i];
+  }
+  EXPECT_EQ(meta["tableSchema"]["columns"][1]["unit"], "d");
   // Frames 0, step 1 and the final one, with every field the fake sends.
   const std::string cmd = std::string("/usr/bin/python3 ") + ANGIO_CHECK_VTK + " " + d.string() +
                           " --frames 3 --require-mesh-arrays displacement,J,phi,rho,fibril_direction,"
