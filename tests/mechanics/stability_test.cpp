@@ -3,7 +3,9 @@
 //   × 10: the split active stress's refreshes did not settle (the gel moves ~0.3 of its size in
 //         one solve) and the solve failed, where Newton on the exact σ_A converges: the backend now
 //         redoes such a solve with the exact σ_A, and its answer is the 1e-12 answer;
-//   × 100: elements invert: the solve fails with that cause, never with a converged reply.
+//   × 100: elements invert: the solve fails with that cause, never with a converged reply;
+// and the service's check of its own reply: a converged solve whose outputs are not finite is an
+// Error, never a reply (issue 14).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,4 +72,40 @@ TEST(Stability, AnInvertingLoadFailsWithItsCause) {
   ASSERT_TRUE(r.has_error()) << r.DebugString().substr(0, 400);
   EXPECT_TRUE(r.error().code() == v1::ELEMENT_INVERTED || r.error().code() == v1::SOLVE_FAILED) << r.error().reason();
   EXPECT_FALSE(r.error().reason().empty());
+}
+
+namespace {
+
+// The production field, except that it answers NaN when asked for one point per element (the
+// output evaluation at the element centres, after the solve converged): a backend fault that
+// only the service's check of its own reply can catch.
+class PoisonedOutputs final : public ActiveStressSource {
+ public:
+  PoisonedOutputs(std::unique_ptr<ActiveStressSource> real, std::size_t elements)
+      : real_(std::move(real)), elements_(elements) {}
+  void evaluate(const std::vector<Vec3>& points, bool with_gradient, std::vector<StressSample>& out) const override {
+    real_->evaluate(points, with_gradient, out);
+    if (points.size() == elements_)
+      for (auto& s : out) s.stress(0, 0) = std::nan("");
+  }
+
+ private:
+  std::unique_ptr<ActiveStressSource> real_;
+  std::size_t elements_;
+};
+
+}  // namespace
+
+TEST(MechanicsSelfCheck, AConvergedSolveWithAnInvalidOutputIsAnErrorNotAReply) {
+  const ActiveStressFactory real = sprout_field_factory();
+  MechanicsHandler h([&](const std::vector<Sprout>& s, const SproutStressParameters& p) {
+    return std::unique_ptr<ActiveStressSource>(std::make_unique<PoisonedOutputs>(real(s, p), 14));
+  });
+  ASSERT_TRUE(h.handle(scaled_init(1, 1e-8)).has_init_reply());
+  ASSERT_TRUE(h.handle(mechanics::testing::history_solve(0, 0)).has_mechanics_reply());  // no sprouts, no σ_A
+  const v1::Envelope r = h.handle(mechanics::testing::history_solve(1, mechanics::testing::kHistoryStepDays));
+  ASSERT_TRUE(r.has_error()) << r.DebugString().substr(0, 300);
+  EXPECT_EQ(r.error().code(), v1::SOLVE_FAILED);
+  EXPECT_NE(r.error().reason().find("the solve ended on invalid values"), std::string::npos) << r.error().reason();
+  EXPECT_NE(r.error().reason().find("active_stress"), std::string::npos) << r.error().reason();
 }
