@@ -80,3 +80,8 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
            angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs)
   set_tests_properties(VtkReadsTheRun PROPERTIES LABELS e2e TIMEOUT 120)
 endif()
+
+# docs/model.md names every parameter the config accepts (issue 15).
+add_test(NAME ModelDocCoversEveryParameter COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/model_doc_test.py
+         angio_run=$<TARGET_FILE:angio-run> model=${PROJECT_SOURCE_DIR}/docs/model.md)
+set_tests_properties(ModelDocCoversEveryParameter PROPERTIES LABELS unit TIMEOUT 60)
