@@ -17,6 +17,7 @@ requeued) resumes from its last checkpoint. A failed run makes the table INCOMPL
 status 1. Exit 2: the study cannot start (bad file, bad case, folder in use, stale build).
 """
 import argparse
+import fnmatch
 import fcntl
 import getpass
 import os
@@ -52,6 +53,9 @@ def parse_arguments(argv):
                         help="resubmissions of a run that stopped early (time limit, node failure), default 3")
     parser.add_argument("--seeds", type=lambda text: [int(s) for s in text.split(",")], metavar="S1,S2,...",
                         help="run these seeds instead of the study's (a quick first look: --seeds 1)")
+    parser.add_argument("--cases", metavar="PATTERN;...",
+                        help="only the cases whose names match one of these shell patterns, separated by ';' (case "
+                             "names hold commas), e.g. 'scheme=physical,*': that subset runs and is tabled alone")
     parser.add_argument("--dry-run", action="store_true", help="check every case, print the commands, run nothing")
     parser.add_argument("--report", action="store_true", help="write the tables from the runs there are, run nothing")
     parser.add_argument("--rerun-stale", action="store_true", help="rerun runs made by another build")
@@ -128,6 +132,17 @@ def oat_metrics(study):
     return design["metrics"] or [m for m in study["metrics"] if m.startswith("contraction.")] or study["metrics"]
 
 
+def chosen_cases(patterns, cases, reference, plans):
+    """The cases (and their runs) whose names match one of the ';'-separated shell patterns: a
+    subset runs and is tabled on its own; the reference case stays only if it is chosen."""
+    wanted = [p for p in patterns.split(";") if p]
+    chosen = [c for c in cases if any(fnmatch.fnmatchcase(c["name"], p) for p in wanted)]
+    if not chosen:
+        raise StudyError(f"--cases {patterns}: no case matches; the cases are: " + ", ".join(c["name"] for c in cases))
+    names = {c["name"] for c in chosen}
+    return chosen, reference if reference in names else None, [p for p in plans if p["case"] in names]
+
+
 def main(argv):
     if argv[:1] == ["job"]:
         return job.job(argv[1], argv[2])
@@ -142,6 +157,8 @@ def main(argv):
             raise StudyError(f"{args.angio_run}: not an executable (build first: tools/setup.sh)")
         invocation = uuid.uuid4().hex[:12]
         cases, reference, plans = planning.make_plan(study, out, angio_run)
+        if args.cases:
+            cases, reference, plans = chosen_cases(args.cases, cases, reference, plans)
         if args.report:
             return report(study, out, cases, reference, plans)
         decisions, blocking = preflight(plans, invocation, args)

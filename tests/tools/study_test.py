@@ -220,11 +220,26 @@ set:
             self.assertIn(f"{name}/seed3: new:", r.stdout)
             self.assertIn(f"{name}/seed4: new:", r.stdout)
 
+    def test_cases_runs_and_tables_only_the_chosen_cases(self):
+        path = self.write_study("parameters: {T: run.end_time}\n"
+                                "design:\n  factorial: {T: [0.5, 1.0], domain.divisions: [[4, 2, 2], [2, 2, 2]]}",
+                                seeds="{first: 3, count: 1}")
+        r = study(path, "--out", self.out, "--cases", "T=0.5,*;T=1,domain.divisions=2x2x2")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        ran = sorted(os.listdir(os.path.join(self.out, "runs")))
+        self.assertEqual([c for c in ran if c != "base-check"],
+                         ["T=0.5,domain.divisions=2x2x2", "T=0.5,domain.divisions=4x2x2", "T=1,domain.divisions=2x2x2"])
+        table = read(os.path.join(self.out, "summary.md"))
+        self.assertNotIn("T=1,domain.divisions=4x2x2", table)
+        bad = study(path, "--out", self.out, "--cases", "T=7*", "--dry-run")
+        self.assertNotEqual(bad.returncode, 0)
+        self.assertIn("no case matches; the cases are: T=0.5,domain.divisions=4x2x2", bad.stderr)
+
     def test_keep_summary_and_compress_shrink_a_finished_run(self):
         path = self.write_study("keep: summary\ncases:\n  - {name: full}", seeds="[7]")
         self.assertEqual(study(path, "--out", self.out).returncode, 0)
         run = self.run_dir("full", 7)
-        self.assertEqual(sorted(os.listdir(run)), ["config.yaml", "growth.log", "mechanics.log", "stats.csv",
+        self.assertEqual(sorted(os.listdir(run)), ["config.yaml", "growth.log", "mechanics.log", "stats.csv", "stats.csv-metadata.json",
                                                    "summary.json"])
         self.assertIn("1 runs: 1 reuse", study(path, "--out", self.out).stdout)
         path = self.write_study("keep: compress\ncases:\n  - {name: full}", name="c", seeds="[7]")
