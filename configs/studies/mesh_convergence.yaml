@@ -2,8 +2,8 @@
 # finer meshes of near-cubic elements (112 / 784 / 2,772 / 6,272 elements), five paired seeds each,
 # the time-consistent viscoelastic scheme at one solve per growth step (docs/validation.md, "Mesh
 # convergence"). The mesh is both services' mesh: the mechanics and growth's ECM fields.
-#   tools/study.py configs/studies/mesh_convergence.yaml -j 2      (20 LAC runs, ≈25 min on 2 cores)
-#   tools/convergence_report.py runs/studies/mesh_convergence/runs/*/seed* \
+#   tools/study.py configs/studies/mesh_convergence.yaml -j 2      (20 LAC runs, 44 min on 2 cores)
+#   tools/convergence_report.py runs/studies/mesh_convergence/runs/*/seed? --metric eyy --metric ezz \
 #       --level domain.divisions --png docs/img/mesh_convergence.png
 base: ../lac.yaml
 seeds: {first: 1, count: 5}
