@@ -67,7 +67,7 @@ def fmt(v):
 def load_case(out, case, seeds):
     runs = {}
     for seed in seeds:
-        stats = run_stats(os.path.join(out, case, f"seed{seed}"))
+        stats = run_stats(os.path.join(out, "runs", case, f"seed{seed}"))  # study.py's layout
         if stats and max(STEPS) in stats:
             runs[seed] = stats
     return runs
