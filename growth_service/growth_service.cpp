@@ -145,9 +145,8 @@ GrowthModel& GrowthService::require_model() const {
 }
 
 v1::Envelope GrowthService::init(const v1::Init& init) {
-  // A new Init is a new run: the last one's orchestrator may have died without a Shutdown, and
-  // the host has already given the session to this Init's connection.
-  model_.reset();
+  // A valid Init is a new run (the last one's orchestrator may have died without a Shutdown); a
+  // refused one changes nothing, so the session the host keeps goes on as it was.
   if (init.section_case() != v1::Init::kGrowth) invalid("init: needs the growth config section");
   geometry::HexMesh mesh = protocol::from_proto(init.mesh());
   const auto kinds = boundary_from_proto(init.boundary(), mesh);

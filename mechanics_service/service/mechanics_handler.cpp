@@ -60,10 +60,8 @@ v1::Envelope MechanicsHandler::handle(const v1::Envelope& request) {
 }
 
 v1::Envelope MechanicsHandler::init(const v1::Init& in) {
-  // A new Init is a new run: the last one's orchestrator may have died without a Shutdown, and
-  // the host has already given the session to this Init's connection.
-  backend_.reset();
-  step_ = 0;
+  // A valid Init is a new run (the last one's orchestrator may have died without a Shutdown); a
+  // refused one changes nothing, so the session the host keeps goes on as it was.
   if (!in.has_mechanics())
     throw ProtocolError(v1::INVALID_ARGUMENT, "init: the mechanics service needs the mechanics section");
   const MechanicsParameters p = parameters_from_proto(in.mechanics());
@@ -71,6 +69,7 @@ v1::Envelope MechanicsHandler::init(const v1::Init& in) {
   auto backend = make_backend(in.mechanics().backend(), factory_);
   backend->initialise(s, p);
   backend_ = std::move(backend);
+  step_ = 0;
   nodes_ = s.mesh.node_count();
   elements_ = s.mesh.element_count();
   dt_ = p.viscoelastic.enabled ? p.viscoelastic.solve_time_step : 1.0;

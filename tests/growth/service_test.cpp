@@ -242,5 +242,18 @@ TEST(GrowthService, CheckpointRestoreThroughMessagesContinuesExactly) {
   EXPECT_TRUE(resumed.handle(bye).has_shutdown_reply());
 }
 
+// Found by the message fuzzer: a refused Init used to drop the running model. It changes nothing now.
+TEST(GrowthService, ARefusedInitLeavesTheRunningSessionAsItWas) {
+  GrowthService s;
+  ASSERT_TRUE(s.handle(init_request(protocol::default_growth_config())).has_init_reply());
+  const std::size_t fragments = s.model()->statistics().fragments;
+  auto bad = protocol::default_growth_config();
+  bad.set_fragment_length(-1);
+  EXPECT_EQ(code_of(s, init_request(bad)), v1::INVALID_ARGUMENT);
+  ASSERT_NE(s.model(), nullptr);
+  EXPECT_EQ(s.model()->statistics().fragments, fragments);
+  EXPECT_TRUE(s.handle(step_request(1, 0, 0.79)).has_growth_reply());
+}
+
 }  // namespace
 }  // namespace angio::growth

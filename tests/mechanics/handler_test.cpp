@@ -245,3 +245,17 @@ TEST(MechanicsService, AnswersOverTheSocket) {
   EXPECT_TRUE(client.shutdown("done"));
   service.join();
 }
+
+// Found by the message fuzzer: a refused Init used to drop the running session's backend, so the
+// session's next request got "Init first". A refused Init now changes nothing.
+TEST(MechanicsHandler, ARefusedInitLeavesTheRunningSessionAsItWas) {
+  MechanicsHandler h(sprout_field_factory());
+  ASSERT_TRUE(h.handle(init_envelope(small_config())).has_init_reply());
+  ASSERT_TRUE(h.handle(solve_envelope(1, 5)).has_mechanics_reply());
+  auto bad = small_config();
+  bad.mutable_fibres()->set_quadrature_points(0);
+  EXPECT_EQ(code_of(h, init_envelope(bad)), v1::INVALID_ARGUMENT);
+  const v1::Envelope r = h.handle(solve_envelope(2, 5));
+  ASSERT_TRUE(r.has_mechanics_reply()) << r.DebugString().substr(0, 300);
+  EXPECT_TRUE(r.mechanics_reply().report().converged());
+}
