@@ -176,6 +176,11 @@ v1::Envelope GrowthService::growth_step(const v1::Envelope& request) {
   // Check the times before the kinematics change anything: a rejected request changes nothing.
   if (!std::isfinite(t0) || !std::isfinite(t1) || t1 < t0)
     invalid("growth_step: needs finite times with time_end >= time_begin");
+  // The network's ages go out as float32: a time beyond this would become inf there (the message
+  // fuzzer's 1e300-day steps), so it is refused here, where the request is at fault.
+  constexpr double kLatestDay = 1e30;
+  if (std::abs(t0) > kLatestDay || std::abs(t1) > kLatestDay)
+    invalid("growth_step: times beyond 1e30 days cannot be represented in the network's ages");
   if (std::abs(t0 - m.time()) > 1e-9 * std::max(1.0, std::abs(m.time())))
     invalid("growth_step.time_begin: " + std::to_string(t0) + " is not the growth time " + std::to_string(m.time()));
   try {

@@ -255,5 +255,14 @@ TEST(GrowthService, ARefusedInitLeavesTheRunningSessionAsItWas) {
   EXPECT_TRUE(s.handle(step_request(1, 0, 0.79)).has_growth_reply());
 }
 
+// Found by the message fuzzer: a finite but huge time_end overflowed the float32 ages and was only
+// caught by the reply check (INTERNAL); the request is refused as INVALID_ARGUMENT now.
+TEST(GrowthService, AStepToAnAbsurdTimeIsAnInvalidRequest) {
+  GrowthService s;
+  ASSERT_TRUE(s.handle(init_request(protocol::default_growth_config())).has_init_reply());
+  EXPECT_EQ(code_of(s, step_request(1, 0, 1e300)), v1::INVALID_ARGUMENT);
+  EXPECT_TRUE(s.handle(step_request(1, 0, 0.79)).has_growth_reply());  // and nothing changed
+}
+
 }  // namespace
 }  // namespace angio::growth
