@@ -24,7 +24,6 @@ import argparse
 import copy
 import glob
 import json
-import math
 import os
 import random
 import re
@@ -62,16 +61,6 @@ def parent_and_key(doc, path):
     return node, path[-1]
 
 
-def yaml_scalar(value):
-    """YAML spellings of the extremes the dumper would quote or write in Python's words."""
-    if isinstance(value, float):
-        if math.isnan(value):
-            return ".nan"
-        if math.isinf(value):
-            return ".inf" if value > 0 else "-.inf"
-    return value
-
-
 def other_type(rng, value):
     choices = ["text", [1, 2], {"x": 1}, True, None, rng.choice(EXTREMES)]
     if isinstance(value, list):
@@ -99,13 +88,7 @@ def structural(rng, text):
         parent[key] = rng.choice(EXTREMES)
     else:
         parent[key] = other_type(rng, value)
-    fixed = {}
-    for p, v in paths_of(doc):
-        if isinstance(v, float) and (math.isnan(v) or math.isinf(v)):
-            fixed[p] = yaml_scalar(v)
-    out = yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
-    # safe_dump writes nan/inf as .nan/.inf already; keep the fix-up for older PyYAML.
-    return out if not fixed else out.replace("nan", ".nan").replace("..nan", ".nan")
+    return yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)  # writes nan / inf as .nan / .inf
 
 
 def textual(rng, text):

@@ -23,8 +23,6 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 
 OUTCOMES = ["converged", "cut-back", "failed", "WRONG"]
 COLOURS = ["#4caf50", "#cddc39", "#ff9800", "#d50000"]
-NEWTON_VARIANTS = ["line search\ncut-back", "line search\nno cut-back", "no line search\ncut-back",
-                   "no line search\nno cut-back", "line search\ncut-back\nstrict σ_A"]
 
 
 def short_error(detail):
@@ -41,10 +39,10 @@ def label(row):
     return short_error(row["detail"]) if row["outcome"] == "failed" else "WRONG"
 
 
-def tick(value, name):
+def tick(value, name, variants=()):
     v = float(value)
     if name == "variant":
-        return NEWTON_VARIANTS[int(v)]
+        return variants[int(v)]
     if name == "tau_over_dt":
         return f"1e{int(round(math.log10(v)))}" if v > 0 else "0"
     return f"{v:g}"
@@ -52,11 +50,11 @@ def tick(value, name):
 
 def plot_map(name, rows, out_dir):
     series = list(OrderedDict.fromkeys(r["series"] for r in rows))
+    variants = ()
     if all(len({r["y"] for r in rows if r["series"] == s}) == 1 for s in series) and len(series) > 1:
         # One row per series (the Newton variants): a single panel reads better.
         rows = [dict(r, series=name, y_name="variant", y=str(series.index(r["series"]))) for r in rows]
-        global NEWTON_VARIANTS
-        NEWTON_VARIANTS = [s.replace(", ", "\n") for s in series]
+        variants = [s.replace(", ", "\n") for s in series]
         series = [name]
     fig, axes = plt.subplots(1, len(series), figsize=(max(4.2 * len(series), 6.5) + 1, 4.2), squeeze=False)
     cmap = ListedColormap(COLOURS)
@@ -71,7 +69,7 @@ def plot_map(name, rows, out_dir):
             ax.text(j, i, label(r), ha="center", va="center", fontsize=7)
         ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=3.5, origin="lower", aspect="auto")
         ax.set_xticks(range(len(xs)), [tick(x, cells[0]["x_name"]) for x in xs], fontsize=8)
-        ax.set_yticks(range(len(ys)), [tick(y, cells[0]["y_name"]) for y in ys], fontsize=7)
+        ax.set_yticks(range(len(ys)), [tick(y, cells[0]["y_name"], variants) for y in ys], fontsize=7)
         ax.set_xlabel(cells[0]["x_name"].replace("_", " ") + (" (× the history's a)" if cells[0]["x_name"] == "load" else ""))
         ax.set_ylabel(cells[0]["y_name"].replace("_", " ").replace("tau over dt", "τ/Δt"))
         ax.set_title(s, fontsize=10)
@@ -91,7 +89,7 @@ def markdown(name, rows):
     for r in rows:
         eyy = f"{float(r['eyy']):.6g}" if r["outcome"] in ("converged", "cut-back") else "—"
         detail = r["detail"].replace("|", "/")[:140]
-        lines.append(f"| {r['series']} | {float(r['x']):g} | {tick(r['y'], r['y_name']).replace(chr(10), ' ')} | "
+        lines.append(f"| {r['series']} | {float(r['x']):g} | {r['series'] if r['y_name'] == 'variant' else tick(r['y'], r['y_name'])} | "
                      f"{r['outcome']} | {eyy} | {r['newton_iterations']} | {r['cutbacks']} | "
                      f"{float(r['min_jacobian']):.3g} | {detail} |")
     return "\n".join(lines)

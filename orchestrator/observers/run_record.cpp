@@ -49,9 +49,7 @@ nlohmann::json provenance() {
 nlohmann::json units() {
   return {{"time", "d (days since seeding)"},
           {"length", "µm (total_length_um, stats.csv length)"},
-          {"contraction", "dimensionless: the inward displacement of a free-face centre point over the gel's "
-                          "half-size along that axis (exx = u_x(0, Y, Z)/X, eyy = u_y(X, 0, Z)/Y, "
-                          "ezz = u_z(X, Y, 0)/Z for the 1/8 gel [0, X]×[0, Y]×[0, Z]); > 0 when the gel shrinks"},
+          {"contraction", "dimensionless, > 0 when the gel shrinks: exx, eyy, ezz as defined in stats.csv-metadata.json"},
           {"phi", "vessel volume fraction, dimensionless"},
           {"wall_time_s", "s"},
           {"alignment_histogram", "fraction of the imaged region's vessel length per bin of angle to x"}};

@@ -139,20 +139,16 @@ std::string decode_compressed_block(const std::string& text, const std::string& 
   if (text.size() < header_chars) throw fail("truncated compression header");
   const std::string header = base64_decode(text.substr(0, header_chars));
   const std::string packed = base64_decode(text.substr(header_chars));
+  std::vector<std::uint64_t> sizes(blocks);  // compressed size of each block
+  if (blocks) std::memcpy(sizes.data(), header.data() + kFixed, blocks * sizeof(std::uint64_t));
   std::uint64_t total = 0;
-  for (std::uint64_t b = 0; b < blocks; ++b) {
-    std::uint64_t csize = 0;
-    std::memcpy(&csize, header.data() + kFixed + b * sizeof csize, sizeof csize);
-    total += csize;
-  }
+  for (std::uint64_t c : sizes) total += c;
   if (total != packed.size()) throw fail("the compressed sizes do not add up to the data");
   std::string out;
   std::size_t at = 0;
   for (std::uint64_t b = 0; b < blocks; ++b) {
-    std::uint64_t csize = 0;
-    std::memcpy(&csize, header.data() + kFixed + b * sizeof csize, sizeof csize);
+    const std::uint64_t csize = sizes[b];
     uLongf size = uLongf(b + 1 == blocks && last ? last : block);
-    if (at + csize > packed.size()) throw fail("a compressed block runs past the data");
     const std::size_t start = out.size();
     out.resize(start + size);
     if (uncompress(reinterpret_cast<Bytef*>(out.data() + start), &size,
