@@ -77,12 +77,28 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/confi
 install(DIRECTORY ${PROJECT_BINARY_DIR}/python/angiocosim DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/python
         FILES_MATCHING PATTERN "*.py")
 install(PROGRAMS tools/plot_run.py tools/study.py tools/calibrate.py tools/convergence_report.py
-                 tools/reference_profile.py tools/fuzz_configs.py tools/stability_map_plot.py
+                 tools/reference_profile.py tools/fuzz_configs.py tools/stability_map_plot.py tools/symmetry_report.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/tools)
 install(DIRECTORY tools/angio_study DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/tools
         FILES_MATCHING PATTERN "*.py" PATTERN "Snakefile")
 install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# A Debian package of the same tree under /usr: `cpack -G DEB` in the build folder writes
+# angiocosim_VERSION_ARCH.deb. dpkg-shlibdeps (dpkg-dev) finds the shared libraries the programs
+# link (ZeroMQ, protobuf, yaml-cpp, SuiteSparse); the Python tools' modules are listed by hand.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME angiocosim)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "angiocosim developers <angiocosim@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "co-simulation of angiogenesis in collagen gels (growth + finite-strain mechanics)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-yaml, python3-numpy, python3-protobuf")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-matplotlib, python3-vtk9, snakemake, paraview")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+include(CPack)
 
 if(ANGIO_BUILD_TESTS)
   add_subdirectory(tests)

@@ -32,5 +32,7 @@ mechanics:
   active_stress:
     symmetry_image_rule: translation_unflipped   # image at x − S, direction kept
     forward_fan: true                            # ψ from v̂ to x − x_s: the fan ahead of the tip
+  fibres:
+    quadrature_points: 320    # the code's rule size (icosahedral; the default joins it with its mirror image)
   viscoelastic:
     time_scheme: published    # the code's fixed Δt = 10,800 s per solve (τ/Δt = 1e-4)

@@ -24,6 +24,18 @@ void EcmField::set_fibrils(const std::vector<Vec3>& theta) {
   theta_ = theta0_;
 }
 
+void EcmField::mirror_fibrils_xy(const std::vector<std::uint32_t>& image) {
+  if (image.size() != theta0_.size()) throw std::invalid_argument("EcmField: one image per node");
+  std::vector<Vec3> mirrored(theta0_.size());
+  std::vector<bool> hit(theta0_.size(), false);
+  for (std::size_t j = 0; j < image.size(); ++j) {
+    if (image[j] >= image.size() || hit[image[j]]) throw std::invalid_argument("EcmField: image is no permutation");
+    hit[image[j]] = true;
+    mirrored[image[j]] = Vec3(theta0_[j](1), theta0_[j](0), theta0_[j](2));
+  }
+  theta0_ = theta_ = mirrored;
+}
+
 void EcmField::set_density(const std::vector<double>& rho) {
   if (rho.size() != rho_.size()) throw std::invalid_argument("EcmField: one density per node");
   for (double r : rho)

@@ -33,6 +33,9 @@ class EcmField {
 
   void seed_random_fibrils(Random& rng);  // θ0_j uniform on the sphere, node order
   void set_fibrils(const std::vector<Vec3>& theta);
+  // θ0 of node image[j] becomes θ0_j with its x and y swapped, exactly (no renormalisation), so
+  // the field is the bitwise mirror image of the seeded one. image must be a permutation.
+  void mirror_fibrils_xy(const std::vector<std::uint32_t>& image);
   void set_density(const std::vector<double>& rho);  // also sets ρ0
 
   // Eq. (1): θ(x) = normalise(Σ N_j θ_j); zero when the nodal axes cancel (no guidance there).

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,36 @@ namespace {
 // Segments shorter than this are not worth storing (a tip sitting on a face growing into it).
 constexpr double kMinLength = 1e-9;  // µm
 constexpr int kMaxBoundaryDepth = 3;  // face, edge, corner
+
+Vec3 swap_xy(const Vec3& v) { return {v(1), v(0), v(2)}; }
+
+// image[j] = the node at node j's position with x and y swapped. Positions are matched on a grid
+// of 1e-9 of the mesh's extent (and its neighbouring cells, so a point on a cell border is found).
+std::vector<std::uint32_t> xy_mirror_nodes(const geometry::HexMesh& mesh) {
+  Vec3 lo = mesh.nodes.front(), hi = lo;
+  for (const auto& x : mesh.nodes) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  const double cell = 1e-9 * (hi - lo).maxCoeff();
+  auto key = [&](const Vec3& x) {
+    return std::array<long long, 3>{std::llround(x(0) / cell), std::llround(x(1) / cell), std::llround(x(2) / cell)};
+  };
+  std::map<std::array<long long, 3>, std::uint32_t> at;
+  for (std::uint32_t j = 0; j < mesh.node_count(); ++j) at.emplace(key(mesh.nodes[j]), j);
+  std::vector<std::uint32_t> image(mesh.node_count());
+  for (std::uint32_t j = 0; j < mesh.node_count(); ++j) {
+    const Vec3 m = swap_xy(mesh.nodes[j]);
+    const auto k = key(m);
+    std::int64_t found = -1;
+    for (int d = 0; d < 27 && found < 0; ++d) {
+      const auto it = at.find({k[0] + d % 3 - 1, k[1] + d / 3 % 3 - 1, k[2] + d / 9 - 1});
+      if (it != at.end() && (mesh.nodes[it->second] - m).norm() <= 2 * cell) found = it->second;
+    }
+    if (found < 0)
+      throw std::invalid_argument("growth.mirror_realisation_xy: the mesh is not the same under x <-> y (node " +
+                                  std::to_string(j) + " has no mirror node)");
+    image[j] = std::uint32_t(found);
+  }
+  return image;
+}
 }  // namespace
 
 GrowthModel::GrowthModel(geometry::HexMesh mesh, const std::map<std::string, BoundaryKind>& boundary,
@@ -40,7 +71,11 @@ void GrowthModel::require_not_started(const char* what) const {
 
 void GrowthModel::initialise() {
   seed_fibrils();
-  seed_fragments();
+  if (!p_.mirror_realisation_xy) return seed_fragments();
+  require_not_started("initialise");
+  FragmentEnds ends = draw_fragments();
+  ecm_.mirror_fibrils_xy(xy_mirror_nodes(mesh_));
+  for (auto& [a, b] : ends) add_fragment(swap_xy(a), swap_xy(b));
 }
 
 void GrowthModel::seed_fibrils() {
@@ -57,6 +92,11 @@ std::size_t GrowthModel::fragment_count_for_seeding() const {
 
 void GrowthModel::seed_fragments() {
   require_not_started("seed_fragments");
+  for (const auto& [a, b] : draw_fragments()) add_fragment(a, b);
+}
+
+GrowthModel::FragmentEnds GrowthModel::draw_fragments() {
+  FragmentEnds ends;
   const std::size_t n = fragment_count_for_seeding();
   const Vec3 lo = locator_->lower(), hi = locator_->upper();
   const double half = 0.5 * p_.fragment_length;
@@ -72,10 +112,11 @@ void GrowthModel::seed_fragments() {
       if (theta.isZero()) theta = rng_.unit_vector();
       const Vec3 a = x - half * theta, b = x + half * theta;
       if (!locator_->locate(a, loc->element) || !locator_->locate(b, loc->element)) continue;
-      add_fragment(a, b);
+      ends.emplace_back(a, b);
       break;
     }
   }
+  return ends;
 }
 
 void GrowthModel::add_fragment(const Vec3& a, const Vec3& b, bool both_tips) {

@@ -82,6 +82,8 @@ class GrowthModel {
   GrowthModel(const GrowthModel&) = delete;
   GrowthModel& operator=(const GrowthModel&) = delete;
 
+  // seed_fibrils() + seed_fragments(), then, with mirror_realisation_xy, the x <-> y mirror image
+  // of both (the random stream is left where the unmirrored seeding leaves it).
   void initialise();
   void seed_fibrils();
   void seed_fragments();
@@ -122,6 +124,8 @@ class GrowthModel {
     bool stopped = false;
   };
   Extension extend(std::uint32_t from, const Vec3& v, std::uint32_t vessel, int depth, const Vec3& previous_normal);
+  using FragmentEnds = std::vector<std::pair<Vec3, Vec3>>;
+  FragmentEnds draw_fragments();
   std::uint32_t add_point(const Vec3& x, const geometry::PointLocation& loc);
   std::uint32_t add_segment(std::uint32_t a, std::uint32_t b, std::uint32_t vessel, const TraceResult& tr,
                             double length);

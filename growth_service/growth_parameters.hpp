@@ -63,6 +63,7 @@ struct GrowthParameters {
   bool branch_as_released_code;             // θ at node 1, weighted u, random sign
   bool initial_branch_or_draw;              // step 1: at most one branch per initial fragment
   bool boundary_segments_can_branch;        // false: BCdead segments never branch
+  bool mirror_realisation_xy;               // seed, then reflect fibrils and fragments across x = y
   bool operator==(const GrowthParameters&) const = default;
 };
 

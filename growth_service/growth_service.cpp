@@ -61,6 +61,7 @@ GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
   p.branch_as_released_code = c.branch_as_released_code();
   p.initial_branch_or_draw = c.initial_branch_or_draw();
   p.boundary_segments_can_branch = c.boundary_segments_can_branch();
+  p.mirror_realisation_xy = c.mirror_realisation_xy();
   return p;
 }
 

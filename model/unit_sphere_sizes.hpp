@@ -7,8 +7,8 @@
 namespace angio::model {
 
 inline constexpr const char* kUnitSphereRuleSizes =
-    "supported sizes are 20k² (icosahedral: 20, 80, 180, 320, 500, ...) or 2m² (Gauss product: 32, 50, 72, "
-    "98, 128, 200, 288, ...)";
+    "supported sizes are 20k² (icosahedral: 20, 80, 180, 320, 500, ...), 40k² (icosahedral with its x <-> y "
+    "mirror image: 40, 160, 360, 640, ...) or 2m² (Gauss product: 32, 50, 72, 98, 128, 200, 288, ...)";
 
 // k with 20k² = n (icosahedral rule), or 0.
 inline int icosahedral_refinement(std::size_t n) {
@@ -16,6 +16,8 @@ inline int icosahedral_refinement(std::size_t n) {
     if (std::size_t(20 * k * k) == n) return k;
   return 0;
 }
+// k with 40k² = n (icosahedral rule joined with its x <-> y mirror image), or 0.
+inline int mirrored_icosahedral_refinement(std::size_t n) { return n % 2 ? 0 : icosahedral_refinement(n / 2); }
 // m with 2m² = n (Gauss product rule), or 0.
 inline int gauss_product_order(std::size_t n) {
   for (int m = 1; std::size_t(2 * m * m) <= n; ++m)
@@ -23,7 +25,7 @@ inline int gauss_product_order(std::size_t n) {
   return 0;
 }
 inline bool unit_sphere_rule_size_supported(std::size_t n) {
-  return icosahedral_refinement(n) > 0 || gauss_product_order(n) > 0;
+  return icosahedral_refinement(n) > 0 || mirrored_icosahedral_refinement(n) > 0 || gauss_product_order(n) > 0;
 }
 
 }  // namespace angio::model

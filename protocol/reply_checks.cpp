@@ -106,6 +106,8 @@ std::string mechanics_reply_problem(const v1::MechanicsReply& reply, std::size_t
       [&] { return size_problem(k.jacobian_size(), nodes, 1, "kinematics.jacobian", true); },
       [&] { return size_problem(reply.element_jacobian_size(), elements, 1, "element_jacobian", true); },
       [&] { return size_problem(reply.active_stress_magnitude_size(), elements, 1, "active_stress_magnitude", true); },
+      [&] { return size_problem(reply.element_cauchy_stress_size(), elements, 9, "element_cauchy_stress", true); },
+      [&] { return first_non_finite(reply.element_cauchy_stress(), "element_cauchy_stress"); },
       [&] { return first_non_finite(k.displacement(), "kinematics.displacement"); },
       [&] { return first_non_finite(k.displacement_increment(), "kinematics.displacement_increment"); },
       [&] { return first_non_finite(k.deformation_gradient(), "kinematics.deformation_gradient"); },

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Proves the README's commands on a clean Debian 12: makes a fresh minimal chroot with
 # debootstrap, clones this repository into it (committed state only) and runs the README's test
-# command (or the run command with --run) inside, with nothing else installed.
+# command (or the run command with --run) inside, with nothing else installed; after the tests
+# it builds, installs, runs and removes the Debian package (tools/deb_check.sh).
 #   tools/clean_room_check.sh [--run] [CHROOT_DIR]
 # Needs root, debootstrap and access to the Debian package mirror configured for apt.
 set -euo pipefail
@@ -27,4 +28,4 @@ rm -rf "$root/src"; mkdir -p "$root/src"
 git clone -q "$here" "$root/src/angiocosim"
 # git is what a user clones with; the chroot gets only what the project's own scripts install.
 chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root CI=true bash -c \
-  "cd /src/angiocosim && tools/$what.sh"
+  "cd /src/angiocosim && tools/$what.sh && if [ $what = test ]; then tools/deb_check.sh; fi"

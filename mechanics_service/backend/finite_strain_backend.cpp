@@ -102,7 +102,7 @@ MechanicsResult FiniteStrainBackend::solve(const MechanicsLoads& loads, double d
   }
   g.report(nr, field.get(), out);
   if (out.report.converged) {  // otherwise the committed state is untouched
-    g.commit(problem->full(x), out);
+    g.commit(l, problem->full(x), out);
     remember_increment(out, field != nullptr, l.ramp);
     g.outputs(l, field.get(), out);
   }

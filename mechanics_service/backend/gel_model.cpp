@@ -19,6 +19,20 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 namespace {
 
+// σ_P = J⁻¹ F S Fᵀ of the converged u, averaged over each element's Gauss points, 9 per element
+// row-major. Called before the assembly commits, while it still holds H_{n−1}.
+std::vector<double> element_passive_cauchy_stress(const FiniteStrainAssembly& a, const std::vector<double>& u) {
+  const std::size_t ne = a.mesh().element_count();
+  std::vector<double> out(9 * ne, 0.0);
+#pragma omp parallel for schedule(static) num_threads(a.threads())
+  for (std::size_t e = 0; e < ne; ++e) {
+    Eigen::Matrix3d mean = Eigen::Matrix3d::Zero();
+    for (int q = 0; q < kGaussPoints; ++q) mean += a.passive_cauchy_stress(u, e, q) / kGaussPoints;
+    for (int k = 0; k < 9; ++k) out[9 * e + std::size_t(k)] = mean(k / 3, k % 3);
+  }
+  return out;
+}
+
 void validate_solver(const SolverParameters& sp) {
   if (sp.newton.max_iterations < 1) throw std::invalid_argument("mechanics.solver.max_newton_iterations: must be >= 1");
   if (!(sp.newton.residual_tolerance > 0) || !(sp.newton.displacement_tolerance > 0))
@@ -173,6 +187,7 @@ SolveLoads GelModel::prepare_loads(const MechanicsLoads& loads) const {
   l.density = nodal_density(loads, mesh.node_count(), ap.density_scale.reference_density);
   if (!std::isfinite(loads.time_days)) throw std::invalid_argument("mechanics: time must be finite");
   l.sprouts = unit_sprouts(loads.sprouts);
+  l.include_stress = loads.include_stress;
   l.ramp = ap.time_ramp ? active_stress_ramp(loads.time_days, ap.ramp) : 1.0;
   // S(t) s_ρ(ρ(x_q)) per Gauss point, ρ interpolated with the shape functions.
   const auto& ref = assembly_->reference();
@@ -235,7 +250,8 @@ void GelModel::report(const NewtonReport& nr, const LinearisedActiveStress* fiel
   out.times.active_stress += field->seconds();
 }
 
-void GelModel::commit(const std::vector<double>& u_new, MechanicsResult& out) {
+void GelModel::commit(const SolveLoads& loads, const std::vector<double>& u_new, MechanicsResult& out) {
+  if (loads.include_stress) out.element_cauchy_stress = element_passive_cauchy_stress(*assembly_, u_new);
   assembly_->commit(u_new);
   out.displacement_increment.resize(u_new.size());
   for (std::size_t d = 0; d < u_new.size(); ++d) out.displacement_increment[d] = u_new[d] - u_[d];
@@ -271,8 +287,10 @@ void GelModel::element_active_stress(const SolveLoads& loads, const ActiveStress
   for (std::size_t e = 0; e < ne; ++e) {
     double r = 0;
     for (int a = 0; a < 8; ++a) r += 0.125 * loads.density[mesh.elements[e][a]];
-    out.element_active_stress[e] =
-        loads.ramp * model::density_scale(r, parameters_.active.density_scale) * samples[e].stress.norm();
+    const double scale = loads.ramp * model::density_scale(r, parameters_.active.density_scale);
+    out.element_active_stress[e] = scale * samples[e].stress.norm();
+    if (out.element_cauchy_stress.empty()) continue;
+    for (int k = 0; k < 9; ++k) out.element_cauchy_stress[9 * e + k] += scale * samples[e].stress(k / 3, k % 3);
   }
 }
 

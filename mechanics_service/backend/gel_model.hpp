@@ -21,6 +21,7 @@ namespace angio::mechanics {
 struct SolveLoads {
   std::vector<double> phi, density;
   std::vector<Sprout> sprouts;
+  bool include_stress = false;
   double ramp = 1;
   std::vector<double> scale;
 };
@@ -67,8 +68,9 @@ class GelModel {
   FeProblem begin_solve(const SolveLoads& loads, const ActiveStressSource* field, double dt, PhaseTimes& times);
   // The Newton report and σ_A counters as the SolverReport (converged or not).
   void report(const NewtonReport& newton, const LinearisedActiveStress* field, MechanicsResult& out) const;
-  // A converged solve's end state becomes the committed one: history H_n, u, Δu into out.
-  void commit(const std::vector<double>& u_new, MechanicsResult& out);
+  // A converged solve's end state becomes the committed one: history H_n, u, Δu into out; with
+  // loads.include_stress first the passive part of the element stress (it needs H_{n−1}).
+  void commit(const SolveLoads& loads, const std::vector<double>& u_new, MechanicsResult& out);
   // Kinematics, ‖σ_A‖ at the element centres and the contraction of the committed state.
   void outputs(const SolveLoads& loads, const LinearisedActiveStress* field, MechanicsResult& out) const;
 

@@ -97,6 +97,7 @@ struct MechanicsLoads {
   std::vector<Sprout> sprouts;
   std::vector<double> phi;      // per element (empty = 0 everywhere)
   std::vector<double> density;  // ρ per node, mg/ml (empty = the reference density everywhere)
+  bool include_stress = false;  // fill MechanicsResult::element_cauchy_stress (output frames)
 };
 
 struct SolverReport {
@@ -136,6 +137,9 @@ struct MechanicsResult {
   std::vector<double> jacobian;                // per node, det of that average
   std::vector<double> element_active_stress;   // per element, ‖σ_A‖ (Frobenius) at the centre
   std::vector<double> element_jacobian;        // per element, J at the centre
+  // Per element, 9 values row-major (MPa), if asked for: σ_P averaged over the Gauss points plus
+  // S(t) s_ρ σ_A at the centre (Eq. 12); empty otherwise.
+  std::vector<double> element_cauchy_stress;
   SolverReport report;
   Contraction contraction;
   PhaseTimes times;

@@ -24,6 +24,7 @@ MechanicsResult NoMechanicsBackend::solve(const MechanicsLoads& loads, double) {
   r.jacobian.assign(nodes_, 1.0);
   r.element_active_stress.assign(elements_, 0.0);
   r.element_jacobian.assign(elements_, 1.0);
+  if (loads.include_stress) r.element_cauchy_stress.assign(9 * elements_, 0.0);
   r.report.converged = true;
   r.report.linear_solver = "none";
   r.report.message = "no mechanics (growth-only backend)";

@@ -74,7 +74,7 @@ MechanicsResult SmallStrainBackend::solve(const MechanicsLoads& loads, double dt
   Eigen::VectorXd x = problem.free_dofs_of(g.displacement());
   g.report(linearised_step(problem, g.linear(), x), field.get(), out);
   if (out.report.converged) {  // otherwise the committed state is untouched
-    g.commit(problem.full(x), out);
+    g.commit(l, problem.full(x), out);
     g.outputs(l, field.get(), out);
   }
   out.times.total = seconds_since(t0);

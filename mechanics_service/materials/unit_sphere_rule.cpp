@@ -93,6 +93,19 @@ UnitSphereRule UnitSphereRule::icosahedral(int k) {
   return r;
 }
 
+UnitSphereRule UnitSphereRule::mirrored_icosahedral(int k) {
+  const UnitSphereRule one = icosahedral(k);
+  UnitSphereRule r;
+  for (std::size_t q = 0; q < one.directions_.size(); ++q) {
+    const Vector3d& n = one.directions_[q];
+    for (const Vector3d& d : {n, Vector3d(n.y(), n.x(), n.z())}) {
+      r.directions_.push_back(d);
+      r.weights_.push_back(0.5 * one.weights_[q]);
+    }
+  }
+  return r;
+}
+
 UnitSphereRule UnitSphereRule::gauss_product(int m) {
   if (m < 1) throw std::invalid_argument("UnitSphereRule::gauss_product: polar points must be >= 1");
   std::vector<double> z, wz;
@@ -114,6 +127,7 @@ UnitSphereRule UnitSphereRule::gauss_product(int m) {
 
 UnitSphereRule UnitSphereRule::with_size(std::size_t n) {
   if (const int k = model::icosahedral_refinement(n)) return icosahedral(k);
+  if (const int k = model::mirrored_icosahedral_refinement(n)) return mirrored_icosahedral(k);
   if (const int m = model::gauss_product_order(n)) return gauss_product(m);
   throw std::invalid_argument("unit-sphere rule: " + std::to_string(n) + " points: " + model::kUnitSphereRuleSizes);
 }

@@ -3,6 +3,10 @@
 //   icosahedral(k): 20k² points, the centroids of an icosahedron whose faces are split into k²
 //     triangles, weighted by the exact spherical-triangle area (k = 4 gives the 320-point size the
 //     reference implementation used);
+//   mirrored_icosahedral(k): 40k² points, icosahedral(k) joined with its x <-> y mirror image at
+//     half the weights. An icosahedron has the coordinate planes as mirror planes but not x = y,
+//     so icosahedral(k) treats x and y slightly differently (by its quadrature error); the joined
+//     rule has every symmetry of the cube (axis permutations and sign changes);
 //   gauss_product(m): 2m² points, m-point Gauss–Legendre in cos θ times 2m equal steps in φ
 //     (exact for polynomials of degree 2m − 1 in cos θ).
 // Weights sum to 4π in both. Both are antipodally symmetric, so integrands that are even in N
@@ -17,8 +21,10 @@ namespace angio::mechanics {
 class UnitSphereRule {
  public:
   static UnitSphereRule icosahedral(int subdivisions);
+  static UnitSphereRule mirrored_icosahedral(int subdivisions);
   static UnitSphereRule gauss_product(int polar_points);
-  // A rule of exactly `points` points: icosahedral if points = 20k², else product if 2m².
+  // A rule of exactly `points` points: icosahedral if points = 20k², mirrored icosahedral if 40k²,
+  // else product if 2m².
   // Throws std::invalid_argument otherwise (the message lists the nearest sizes).
   static UnitSphereRule with_size(std::size_t points);
 

@@ -110,6 +110,7 @@ v1::Envelope MechanicsHandler::solve(const v1::MechanicsSolve& in, std::uint32_t
   if (in.density_size() > 0) protocol::require_size("density", in.density_size(), nodes_, 1);
   l.phi.assign(in.phi().begin(), in.phi().end());
   l.density.assign(in.density().begin(), in.density().end());
+  l.include_stress = in.include_stress();
   if (!(in.time_step() >= 0) || !std::isfinite(in.time_step()))
     throw ProtocolError(v1::INVALID_ARGUMENT, "time_step: must be a finite number of days >= 0");
   // The physical scheme integrates the Maxwell law over the growth time the solve covers, so more
@@ -139,6 +140,7 @@ v1::Envelope MechanicsHandler::solve(const v1::MechanicsSolve& in, std::uint32_t
   m->mutable_contraction()->set_ezz(r.contraction.ezz);
   m->mutable_active_stress_magnitude()->Add(r.element_active_stress.begin(), r.element_active_stress.end());
   m->mutable_element_jacobian()->Add(r.element_jacobian.begin(), r.element_jacobian.end());
+  m->mutable_element_cauchy_stress()->Add(r.element_cauchy_stress.begin(), r.element_cauchy_stress.end());
   // Checked as the orchestrator will check it: values that got through the solver non-finite or
   // inverted are a failed solve, never a reply.
   const std::string problem = protocol::mechanics_reply_problem(*m, nodes_, elements_, residual_tolerance_);

@@ -51,10 +51,12 @@ void SerialLockstep::carry(const std::vector<v1::MechanicsReply>& solves) {
 void SerialLockstep::advance(CoupledServices& services, StepListener& listener,
                              const Step& step) {
   listener.step_started(step);
-  const v1::GrowthReply growth =
-      services.grow(step.index, growth_request(step, listener.needs_network(step)));
+  const bool frame = listener.needs_network(step);
+  const v1::GrowthReply growth = services.grow(step.index, growth_request(step, frame));
+  // A frame shows the step's last solve; the final step's frame (it has no solve) the last step's.
+  const bool with_stress = frame || step.index == times_.size();
   std::vector<v1::MechanicsReply> solves;
-  if (step.kind != StepKind::kFinal) solves = solve(services, step, growth);
+  if (step.kind != StepKind::kFinal) solves = solve(services, step, growth, with_stress);
   listener.step_completed({step, growth, solves});
 }
 
@@ -69,7 +71,7 @@ v1::GrowthStep SerialLockstep::growth_request(const Step& step, bool include_net
 }
 
 std::vector<v1::MechanicsReply> SerialLockstep::solve(CoupledServices& services, const Step& step,
-                                                      const v1::GrowthReply& growth) {
+                                                      const v1::GrowthReply& growth, bool with_stress) {
   std::vector<v1::MechanicsReply> solves;
   for (std::uint32_t i = 0; i < solves_per_step_; ++i) {
     v1::MechanicsSolve request;
@@ -81,6 +83,7 @@ std::vector<v1::MechanicsReply> SerialLockstep::solve(CoupledServices& services,
     if (step.kind == StepKind::kCoupled) *request.mutable_sprouts() = growth.sprouts();
     *request.mutable_phi() = growth.phi();
     *request.mutable_density() = growth.density();
+    request.set_include_stress(with_stress && i + 1 == solves_per_step_);  // a frame shows the last solve
     solves.push_back(services.solve(step.index, i, std::move(request)));
   }
   carry(solves);

@@ -27,7 +27,7 @@ class SerialLockstep final : public CouplingScheme {
   void advance(CoupledServices& services, StepListener& listener, const Step& step);
   v1::GrowthStep growth_request(const Step& step, bool include_network) const;
   std::vector<v1::MechanicsReply> solve(CoupledServices& services, const Step& step,
-                                        const v1::GrowthReply& growth);
+                                        const v1::GrowthReply& growth, bool with_stress);
   void carry(const std::vector<v1::MechanicsReply>& solves);
 
   std::vector<double> times_;

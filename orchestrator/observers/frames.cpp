@@ -65,6 +65,7 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   add_if_sized(cell_data, "J", 1, mechanics.element_jacobian(), elements_);
   add_if_sized(cell_data, "active_stress_magnitude", 1, mechanics.active_stress_magnitude(),
                elements_);
+  add_if_sized(cell_data, "cauchy_stress", 9, mechanics.element_cauchy_stress(), elements_);
   const std::string mesh_file = "frames/" + frame_name("mesh", index, "vtu");
   write_vtu(dir_ + "/" + mesh_file, time, points_, cells_, point_data, cell_data);
 

@@ -19,6 +19,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "growth_service/alignment.hpp"
@@ -250,6 +252,44 @@ TEST(GrowthSymmetry, MirrorPairsDetectAThreePercentFibrilStretch) {
   EXPECT_FALSE(r.pairs_pass);
   EXPECT_GT(r.pair.max_abs_t, 6.0);
   EXPECT_GT(r.pair.mean[0] + r.pair.mean[1] + r.pair.mean[2], 0.0) << "the stretch must favour small angles to x";
+}
+
+// growth.mirror_realisation_xy builds the mirror image inside the model (what angio-run runs):
+// the same seed's fibrils and fragments reflected exactly, and the grown network B = mirror(A)
+// to rounding for the first steps. A mesh that is not the same under x <-> y is refused.
+TEST(GrowthSymmetry, MirrorRealisationOptionGrowsTheMirrorImage) {
+  const auto mesh = square_gel();
+  const auto kinds = square_gel_boundaries();
+  GrowthParameters p = test::default_parameters();
+  GrowthModel a(mesh, kinds, p, 5);
+  p.mirror_realisation_xy = true;
+  GrowthModel b(mesh, kinds, p, 5);
+  a.initialise();
+  b.initialise();
+  const int nx = mesh.divisions[0] + 1, ny = mesh.divisions[1] + 1;
+  for (std::size_t n = 0; n < mesh.node_count(); ++n) {
+    const int i = int(n % nx), j = int(n / nx % ny), k = int(n / (nx * ny));
+    ASSERT_EQ(b.ecm().fibrils()[std::size_t(j + nx * (i + ny * k))], swap_xy(a.ecm().fibrils()[n])) << "node " << n;
+  }
+  ASSERT_EQ(a.network().fragments, b.network().fragments);
+  for (std::size_t q = 0; q < a.network().points.size(); ++q)
+    ASSERT_EQ(b.network().points[q], swap_xy(a.network().points[q]));
+  double t = 0;
+  for (double t1 : {0.25, 0.5, 0.75}) a.grow(t, t1), b.grow(t, t1), t = t1;
+  ASSERT_EQ(a.network().points.size(), b.network().points.size());
+  double worst = 0;
+  for (std::size_t q = 0; q < a.network().points.size(); ++q)
+    worst = std::max(worst, (b.network().points[q] - swap_xy(a.network().points[q])).norm());
+  EXPECT_LT(worst, 1e-6) << "µm after 3 steps";
+
+  const auto oblong = geometry::make_box_mesh(Vec3(0, 0, 0), Vec3(5000, 4000, 1500), {14, 14, 4});
+  GrowthModel c(oblong, kinds, p, 5);
+  try {
+    c.initialise();
+    FAIL() << "an oblong gel has no mirror image";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not the same under x <-> y"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

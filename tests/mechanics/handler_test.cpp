@@ -12,6 +12,8 @@
 #include "protocol/service_client.hpp"
 #include "protocol/service_host.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <thread>
 #include <unistd.h>
 
@@ -81,6 +83,25 @@ TEST(MechanicsHandler, InitSolveAndErrors) {
   EXPECT_EQ(m.contraction().exx(), 0.0);
   EXPECT_EQ(m.report().sprouts(), 40u);
   EXPECT_GT(m.report().residual_norms_size(), 0);
+  EXPECT_EQ(m.element_cauchy_stress_size(), 0) << "only when asked for (frames)";
+
+  // Asked for, the element Cauchy stress comes as 9 values per element: symmetric (σ_P = J⁻¹FSFᵀ
+  // and σ_A = a(r) v⊗v both are), finite, and non-zero under the sprouts' pull.
+  v1::Envelope with_stress = solve_envelope(2, 40);
+  with_stress.mutable_mechanics_solve()->set_include_stress(true);
+  const v1::Envelope ws = h.handle(with_stress);
+  ASSERT_TRUE(ws.has_mechanics_reply());
+  const auto& sigma = ws.mechanics_reply().element_cauchy_stress();
+  ASSERT_EQ(sigma.size(), 9 * 14);
+  double largest = 0;
+  for (int e = 0; e < 14; ++e)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) largest = std::max(largest, std::abs(sigma[9 * e + 3 * i + j]));
+  EXPECT_GT(largest, 0);
+  for (int e = 0; e < 14; ++e)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < i; ++j)
+        EXPECT_NEAR(sigma[9 * e + 3 * i + j], sigma[9 * e + 3 * j + i], 1e-12 * largest) << "element " << e;
 
   v1::Envelope bad = solve_envelope(2, 3);
   bad.mutable_mechanics_solve()->add_phi(0.0);

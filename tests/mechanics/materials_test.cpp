@@ -1,7 +1,9 @@
 // Material classes alone: closed forms, finite-difference tangents, the sphere rule, relaxation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "mechanics_service/materials/fibre_distribution.hpp"
@@ -69,7 +71,7 @@ TEST(NeoHookean, RejectsBadParameters) {
 }
 
 TEST(UnitSphereRule, WeightsSumToSphereAreaAndIntegrateMoments) {
-  for (std::size_t n : {20u, 80u, 320u, 32u, 200u}) {
+  for (std::size_t n : {20u, 80u, 320u, 160u, 640u, 32u, 200u}) {
     const auto r = UnitSphereRule::with_size(n);
     EXPECT_EQ(r.size(), n);
     double area = 0, x2 = 0, x4 = 0;
@@ -87,6 +89,54 @@ TEST(UnitSphereRule, WeightsSumToSphereAreaAndIntegrateMoments) {
     EXPECT_NEAR(x4 / (4 * std::numbers::pi / 5), 1.0, n == 32 || n == 200 ? 1e-13 : tol);
   }
   EXPECT_THROW(UnitSphereRule::with_size(33), std::invalid_argument);
+}
+
+namespace {
+// Whether the rule is the same under the permutation of axes (a, b): every direction, with its
+// axes swapped, is a direction of the rule (or its antipode) with the same weight.
+bool rule_invariant_under_swap(const UnitSphereRule& r, int a, int b) {
+  const auto& d = r.hemisphere_directions();
+  const auto& w = r.hemisphere_weights();
+  for (std::size_t q = 0; q < d.size(); ++q) {
+    Vec3 s = d[q];
+    std::swap(s(a), s(b));
+    bool found = false;
+    for (std::size_t p = 0; p < d.size() && !found; ++p)
+      found = std::min((d[p] - s).norm(), (d[p] + s).norm()) < 1e-12 && std::abs(w[p] - w[q]) < 1e-14;
+    if (!found) return false;
+  }
+  return true;
+}
+}  // namespace
+
+// The square gel is the same under x <-> y, so the fibre integral must be too. The icosahedral
+// rule is not (its mirror planes are the coordinate planes, not x = y): it treats x and y
+// differently by its quadrature error. Joined with its mirror image it has every symmetry of the
+// cube; the product rule with an even m is the same under x <-> y (not x <-> z: its poles are ±z).
+TEST(UnitSphereRule, SymmetriesOfTheRules) {
+  EXPECT_FALSE(rule_invariant_under_swap(UnitSphereRule::with_size(320), 0, 1));
+  for (int a = 0; a < 3; ++a)
+    EXPECT_TRUE(rule_invariant_under_swap(UnitSphereRule::with_size(640), a, (a + 1) % 3)) << "axes " << a;
+  EXPECT_TRUE(rule_invariant_under_swap(UnitSphereRule::with_size(392), 0, 1));   // m = 14
+  EXPECT_FALSE(rule_invariant_under_swap(UnitSphereRule::with_size(392), 0, 2));
+  EXPECT_FALSE(rule_invariant_under_swap(UnitSphereRule::with_size(338), 0, 1));  // m = 13: odd
+}
+
+// The consequence for the stress: with P the x <-> y swap, S(P C P) = P S(C) P holds to rounding
+// for the mirrored rule and misses by ~1e-4 (relative) for the icosahedral one.
+TEST(FibreDistribution, StressIsMirrorEquivariantWithTheMirroredRule) {
+  Mat3 p = Mat3::Zero();
+  p(0, 1) = p(1, 0) = p(2, 2) = 1;
+  const Mat3 f = test_f(), c = f.transpose() * f;
+  auto defect = [&](std::size_t n) {
+    FibreDistribution fd({3.452e-4, 2.5, n});
+    const Mat3 s = from_voigt(fd.response(c, false).stress);
+    const Mat3 sm = from_voigt(fd.response(p * c * p, false).stress);
+    return (sm - p * s * p).norm() / s.norm();
+  };
+  std::printf("|S(PCP) - P S(C) P| / |S|: 320 icosahedral %.2e, 640 mirrored %.2e\n", defect(320), defect(640));
+  EXPECT_LT(defect(640), 1e-13);
+  EXPECT_GT(defect(320), 1e-6);
 }
 
 namespace {
@@ -125,6 +175,9 @@ TEST(FibreDistribution, UniaxialTensionMatchesSphereIntegral) {
     EXPECT_LT(err, previous_error);
     previous_error = err;
   }
+  // The mirrored rule averages the icosahedral one with its mirror image: never worse than it.
+  FibreDistribution mirrored({xi, beta, 640});
+  EXPECT_LE(std::abs(mirrored.response(c, false).stress(0) / ref - 1), 9.3e-5);
   // The product rule converges fast for this smooth axisymmetric integrand.
   FibreDistribution gp({xi, beta, 288});
   EXPECT_NEAR(gp.response(c, false).stress(0) / ref, 1.0, 1e-3);

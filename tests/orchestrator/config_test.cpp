@@ -337,6 +337,8 @@ TEST_F(ConfigTest, ReferenceCodeProfileSwitchesTheReleasedCodesRulesAndNothingEl
   EXPECT_TRUE(a.forward_fan());
   auto& ve = *code.mechanics.mutable_viscoelastic();
   EXPECT_EQ(ve.time_scheme(), v1::PUBLISHED);  // the code's fixed Δt per solve
+  auto& fibres = *code.mechanics.mutable_fibres();
+  EXPECT_EQ(fibres.quadrature_points(), 320u);  // the code's icosahedral rule, without its mirror image
   // Put the model's values back: then the sections equal lac.yaml's.
   const auto& m = lac.growth;
   g.set_anastomosis_distance(m.anastomosis_distance());
@@ -350,6 +352,7 @@ TEST_F(ConfigTest, ReferenceCodeProfileSwitchesTheReleasedCodesRulesAndNothingEl
   a.set_symmetry_image_rule(lac.mechanics.active_stress().symmetry_image_rule());
   a.set_forward_fan(lac.mechanics.active_stress().forward_fan());
   ve.set_time_scheme(lac.mechanics.viscoelastic().time_scheme());
+  fibres.set_quadrature_points(lac.mechanics.fibres().quadrature_points());
   code.density_scale.set_mode(lac.density_scale.mode());
   for (RunConfig* c : {&lac, &code}) {  // the sections as written, and the copies of density_scale
     c->growth.clear_config_yaml();

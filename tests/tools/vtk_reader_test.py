@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """A run's ParaView output read by VTK's own XML readers (Debian's python3-vtk9), not by our
 code: every frame of mesh.pvd and vessels.pvd opens, at the times the series lists (ending at
-the run's end time), with the arrays docs/orchestrator.md promises; the strain equals
+the run's end time), with the arrays docs/orchestrator.md promises (Cauchy stress symmetric); the strain equals
 ½(FᵀF − I) of the F beside it, the vessel radius is growth.vessel_radius, J > 0. Skipped with
 the reason where python3-vtk9 is not installed.
 
@@ -26,7 +26,7 @@ except ImportError:  # the test says so instead of failing
 ARGS = {}
 MESH_POINT = {"displacement": 3, "J": 1, "deformation_gradient": 9, "green_lagrange_strain": 9, "rho": 1,
               "fibril_direction": 3}
-MESH_CELL = {"phi": 1, "J": 1, "active_stress_magnitude": 1}
+MESH_CELL = {"phi": 1, "J": 1, "active_stress_magnitude": 1, "cauchy_stress": 9}
 VESSEL_CELL = {"vessel_id": 1, "age": 1, "angle_to_x_deg": 1, "radius": 1}
 
 
@@ -82,6 +82,12 @@ class VtkReadsTheRun(unittest.TestCase):
             expected = 0.5 * (np.einsum("nki,nkj->nij", f, f) - np.eye(3))
             np.testing.assert_allclose(e, expected, atol=1e-12)
             self.assertTrue(np.all(point["J"] > 0) and np.all(cell["J"] > 0))
+            sigma = cell["cauchy_stress"].reshape(-1, 3, 3)
+            self.assertTrue(np.all(np.isfinite(sigma)), path)
+            np.testing.assert_allclose(sigma, sigma.transpose(0, 2, 1), atol=1e-12 * np.abs(sigma).max() + 1e-300)
+        # The gel is loaded from step 1 on: the last frame has stress (frame 0 is the no-load state).
+        last = arrays(read(frames[-1][1], vtk.vtkXMLUnstructuredGridReader).GetCellData())
+        self.assertGreater(np.abs(last["cauchy_stress"]).max(), 0)
 
     def test_vessel_series(self):
         frames = series(os.path.join(self.run_dir, "vessels.pvd"))
