@@ -66,6 +66,8 @@ int main(int argc, char** argv) {
                                 "from its last checkpoint, with its own config.yaml");
   resume_option->excludes("config")->excludes("--set")->excludes("--dry-run");
   app.add_flag("-q,--quiet", quiet, "no progress output (errors only)");
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "text progress: also a line per mechanics solve (Newton, linear solver, sigma_A error)");
   app.add_option("--progress", progress, "progress format on stderr")
       ->check(CLI::IsMember({"text", "json", "quiet"}));
   app.set_version_flag("--version", [] { return angio::protocol::version_line("angio-run"); });
@@ -83,6 +85,7 @@ int main(int argc, char** argv) {
   options.progress = quiet || progress == "quiet" ? ProgressMode::kQuiet
                      : progress == "json"         ? ProgressMode::kJson
                                                   : ProgressMode::kText;
+  options.verbose = verbose;
   if (!resume_dir.empty()) return resume(resume_dir, options);
   if (config_path.empty()) {
     std::fprintf(stderr, "angio-run: a config file is required (see --help)\n");

@@ -37,6 +37,20 @@ void ProgressObserver::step_completed(const StepResult& result, const StepTiming
   if (result.step.kind == StepKind::kFinal) return;
   if (result.step.index == 0) paced_since_ = std::chrono::steady_clock::now();
   progress_.step(step_stats(result, timings), steps_, eta_seconds(result.step.index));
+  if (verbose_ && progress_.mode() == ProgressMode::kText) print_solves(result);
+}
+
+// One line per solve: what a coupling's debugger looks at first (iterations, the last relative
+// residual, the linear solver, the σ_A approximation's measured error, fallbacks).
+void ProgressObserver::print_solves(const StepResult& result) const {
+  for (std::size_t i = 0; i < result.solves.size(); ++i) {
+    const auto& r = result.solves[i].report();
+    const double last = r.residual_norms_size() > 0 ? r.residual_norms(r.residual_norms_size() - 1) : 0.0;
+    std::fprintf(stderr, "angio-run:   solve %zu: %u Newton iterations, %u cut-backs, |R|/|R0| %.1e%s, %s, %u sprouts, "
+                 "sigma_A error %.1e%s\n", i + 1, r.newton_iterations(), r.cutbacks(), last,
+                 r.roundoff_converged() ? " (roundoff floor)" : "", r.linear_solver().c_str(), r.sprouts(),
+                 r.active_stress_linearisation_error(), r.exact_active_stress_fallback() ? ", exact sigma_A fallback" : "");
+  }
 }
 
 double ProgressObserver::eta_seconds(std::uint32_t step) const {

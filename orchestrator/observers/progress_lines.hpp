@@ -12,7 +12,8 @@ namespace angio::orchestrator {
 
 class ProgressObserver final : public RunObserver {
  public:
-  explicit ProgressObserver(ProgressMode mode) : progress_(mode) {}
+  // verbose: in text mode, a line per mechanics solve under its step's line.
+  explicit ProgressObserver(ProgressMode mode, bool verbose = false) : progress_(mode), verbose_(verbose) {}
   void run_started(const RunStart& start) override;
   void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
   void service_started(const ServiceStart& service) override;
@@ -24,7 +25,10 @@ class ProgressObserver final : public RunObserver {
   // first step timed.
   double eta_seconds(std::uint32_t step) const;
 
+  void print_solves(const StepResult& result) const;
+
   Progress progress_;
+  bool verbose_ = false;
   std::uint32_t steps_ = 0;  // N
   std::string final_dir_;
   std::uint32_t paced_from_ = 0;  // 0, or the checkpoint step of a resumed run

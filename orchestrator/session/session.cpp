@@ -115,7 +115,7 @@ void Session::register_observers(const SessionOptions& options,
   own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv")));
   observers_.insert(observers_.end(), extra.begin(), extra.end());
   own(std::make_unique<RunRecordObserver>(run_dir_, config_, frame_count));
-  own(std::make_unique<ProgressObserver>(options.progress));
+  own(std::make_unique<ProgressObserver>(options.progress, options.verbose));
 }
 
 void Session::own(std::unique_ptr<RunObserver> observer) {

@@ -29,6 +29,7 @@ inline constexpr int kExitResumable = 75;  // EX_TEMPFAIL: interrupted, --resume
 
 struct SessionOptions {
   ProgressMode progress = ProgressMode::kText;
+  bool verbose = false;  // text progress: also one line per mechanics solve
 };
 
 // Runs the whole simulation. The run directory is created here (after validation), so a config
