@@ -87,7 +87,7 @@ add_test(NAME ModelDocCoversEveryParameter COMMAND /usr/bin/python3 ${CMAKE_CURR
 set_tests_properties(ModelDocCoversEveryParameter PROPERTIES LABELS unit TIMEOUT 60)
 
 # x <-> y symmetry of the square gel through angio-run: 5 seeds and their mirror images, growth
-# alone and coupled, to day 3 (22 runs, ~100 s on 2 cores); path by path and by mirror pairs.
+# alone and coupled, to day 3 (22 runs, 122 s on an idle 2-core machine); path by path and by mirror pairs.
 if(TARGET angio-growth AND TARGET angio-mechanics)
   add_test(NAME SquareGelSymmetry COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/square_gel_symmetry_test.py
            angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs tools=${PROJECT_SOURCE_DIR}/tools)
