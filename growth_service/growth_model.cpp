@@ -72,7 +72,6 @@ void GrowthModel::require_not_started(const char* what) const {
 void GrowthModel::initialise() {
   seed_fibrils();
   if (!p_.mirror_realisation_xy) return seed_fragments();
-  require_not_started("initialise");
   FragmentEnds ends = draw_fragments();
   ecm_.mirror_fibrils_xy(xy_mirror_nodes(mesh_));
   for (auto& [a, b] : ends) add_fragment(swap_xy(a), swap_xy(b));

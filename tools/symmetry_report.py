@@ -72,6 +72,37 @@ def axis_shares(vtp):
     return shares
 
 
+def displacement(vtu):
+    """The nodal displacement of a mesh frame (n × 3)."""
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(vtu)
+    reader.Update()
+    data = reader.GetOutput().GetPointData().GetArray("displacement")
+    if data is None:
+        raise ValueError(f"{vtu}: no displacement array (missing frame?)")
+    return vtk_to_numpy(data).reshape(-1, 3)
+
+
+def mirror_nodes(divisions=(14, 14, 4)):
+    """Node (i, j, k) of a structured box with NX = NY <-> node (j, i, k)."""
+    nx, ny, nz = (d + 1 for d in divisions)
+    n = np.arange(nx * ny * nz)
+    i, j, k = n % nx, n // nx % ny, n // (nx * ny)
+    return j + nx * (i + ny * k)
+
+
+def mirror_difference(run_a, run_b, step):
+    """max |u_A − mirror(u_B)| / max |u_A| at a step's mesh frame of two runs of the square gel."""
+    name = os.path.join("frames", f"mesh_{step:04d}.vtu")
+    ua, ub = displacement(os.path.join(run_a, name)), displacement(os.path.join(run_b, name))
+    scale = np.abs(ua).max()
+    if not scale > 0:
+        raise ValueError(f"{run_a}: no displacement at step {step}")
+    return np.abs(ua - ub[mirror_nodes()][:, [1, 0, 2]]).max() / scale
+
+
 def last_vessel_frame(run):
     pvd = os.path.join(run, "vessels.pvd")
     if not os.path.exists(pvd):

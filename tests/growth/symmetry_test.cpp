@@ -266,11 +266,7 @@ TEST(GrowthSymmetry, MirrorRealisationOptionGrowsTheMirrorImage) {
   GrowthModel b(mesh, kinds, p, 5);
   a.initialise();
   b.initialise();
-  const int nx = mesh.divisions[0] + 1, ny = mesh.divisions[1] + 1;
-  for (std::size_t n = 0; n < mesh.node_count(); ++n) {
-    const int i = int(n % nx), j = int(n / nx % ny), k = int(n / (nx * ny));
-    ASSERT_EQ(b.ecm().fibrils()[std::size_t(j + nx * (i + ny * k))], swap_xy(a.ecm().fibrils()[n])) << "node " << n;
-  }
+  ASSERT_EQ(b.ecm().fibrils(), mirrored_fibrils(a.ecm().fibrils(), mesh)) << "bitwise, node by node";
   ASSERT_EQ(a.network().fragments, b.network().fragments);
   for (std::size_t q = 0; q < a.network().points.size(); ++q)
     ASSERT_EQ(b.network().points[q], swap_xy(a.network().points[q]));

@@ -15,7 +15,9 @@ mechanics), five seeds each with its mirror image (growth.mirror_realisation_xy)
     of the single realisations' variance (the realisation's own lean, which a few independent seeds show).
 The day-6 study with the same statistic is configs/studies/square_gel_symmetry.yaml.
 
-  square_gel_symmetry_test.py angio_run=BUILD/bin/angio-run configs=configs tools=tools [end=3.0]"""
+  square_gel_symmetry_test.py angio_run=BUILD/bin/angio-run configs=configs tools=tools [end=3.0] [fibre_points=N]
+fibre_points runs the 20 main runs with another fibre rule (320: the icosahedral rule alone, whose
+pairs then show its asymmetry; docs/mechanics.md, "Fibre rule")."""
 import concurrent.futures
 import os
 import shutil
@@ -27,32 +29,16 @@ import unittest
 import numpy as np
 
 try:
-    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
-    from vtkmodules.util.numpy_support import vtk_to_numpy
+    import vtkmodules.vtkIOXML  # noqa: F401  (symmetry_report reads the frames with it)
+    HAVE_VTK = True
 except ImportError:
-    vtkXMLUnstructuredGridReader = None
+    HAVE_VTK = False
 
 ARGS = {}
 SEEDS = range(1, 6)
-DIVISIONS = (14, 14, 4)
 
 
-def displacement(vtu):
-    reader = vtkXMLUnstructuredGridReader()
-    reader.SetFileName(vtu)
-    reader.Update()
-    return vtk_to_numpy(reader.GetOutput().GetPointData().GetArray("displacement")).reshape(-1, 3)
-
-
-def mirror_nodes():
-    """Node (i, j, k) of the structured 14 × 14 × 4 box <-> node (j, i, k)."""
-    nx, ny, nz = (d + 1 for d in DIVISIONS)
-    n = np.arange(nx * ny * nz)
-    i, j, k = n % nx, n // nx % ny, n // (nx * ny)
-    return j + nx * (i + ny * k)
-
-
-@unittest.skipIf(vtkXMLUnstructuredGridReader is None, "python3-vtk9 is not installed (apt-get install python3-vtk9)")
+@unittest.skipIf(not HAVE_VTK, "python3-vtk9 is not installed (apt-get install python3-vtk9)")
 class SquareGelSymmetry(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -70,7 +56,9 @@ class SquareGelSymmetry(unittest.TestCase):
                                  "--set", f"run.output_dir={out}", "--set", f"run.seed={seed}",
                                  "--set", f"run.end_time={end}", "--set", "run.output_interval=1",
                                  "--set", f"mechanics.backend={mech}", "--set", f"growth.mirror_realisation_xy={mirror}"]
-                                + (["--set", "mechanics.backend_properties.threads=1"] if mech != "none" else []))
+                                + (["--set", "mechanics.backend_properties.threads=1"] if mech != "none" else [])
+                                + (["--set", f"mechanics.fibres.quadrature_points={ARGS['fibre_points']}"]
+                                   if "fibre_points" in ARGS and mech != "none" else []))
         for mirror in ("false", "true"):  # the control: seed 1 with the icosahedral rule alone, 3 steps
             out = os.path.join(cls.dir, "icosahedral_rule", f"mirror={mirror}")
             jobs.append([ARGS["angio_run"], os.path.join(ARGS["configs"], "square_gel.yaml"), "-q",
@@ -90,20 +78,12 @@ class SquareGelSymmetry(unittest.TestCase):
     def run_dir(self, mech, mirror, seed):
         return os.path.join(self.dir, "runs", f"mechanics={mech},mirror={mirror}", f"seed{seed}")
 
-    def mirror_difference(self, run_a, run_b, step):
-        """max |u_A − mirror(u_B)| / max |u_A| at a step's mesh frame."""
-        name = os.path.join("frames", f"mesh_{step:04d}.vtu")
-        ua, ub = displacement(os.path.join(run_a, name)), displacement(os.path.join(run_b, name))
-        scale = np.abs(ua).max()
-        self.assertGreater(scale, 0, f"step {step}: no displacement")
-        return np.abs(ua - ub[mirror_nodes()][:, [1, 0, 2]]).max() / scale
-
     def test_coupled_mirror_image_solves_are_mirror_images(self):
         ico = os.path.join(self.dir, "icosahedral_rule")
         for step in (1, 2):
-            default = self.mirror_difference(self.run_dir("finite_strain", "false", 1),
+            default = self.report.mirror_difference(self.run_dir("finite_strain", "false", 1),
                                              self.run_dir("finite_strain", "true", 1), step)
-            control = self.mirror_difference(os.path.join(ico, "mirror=false"), os.path.join(ico, "mirror=true"), step)
+            control = self.report.mirror_difference(os.path.join(ico, "mirror=false"), os.path.join(ico, "mirror=true"), step)
             print(f"step {step}: |u_A - mirror(u_B)| / max|u| = {default:.1e} (default 640-point rule), "
                   f"{control:.1e} (320-point icosahedral rule)")
             self.assertLess(default, 1e-9, f"step {step}, default fibre rule")
