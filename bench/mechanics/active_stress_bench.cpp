@@ -2,7 +2,8 @@
 // gel, for uniformly random sprouts with their 7 images, against the cutoff radius and the far
 // field, with the error against the exact no-cutoff sum. Prints markdown tables.
 //
-//   active_stress_bench [--sprouts 5000,20000] [--sweep] [--taylor] [--split]   (OMP_NUM_THREADS: threads)
+//   active_stress_bench [--sprouts 5000,20000] [--sweep] [--taylor] [--split] [--exponents 1,2,3]
+//                                                                 (OMP_NUM_THREADS: threads)
 //
 // --sweep adds a cell size × opening table for the far field at the largest sprout count;
 // --taylor only prints the accuracy of σ_A(x0 + Δ) ≈ σ_A(x0) + ∇σ_A(x0)·Δ for a uniform
@@ -11,6 +12,8 @@
 // stress": sources within 1.6/b, taper over the outer half, 0.8/b cells): its build and evaluation
 // times, and the error of σ_near(x) + σ_rest(x0) + ∇σ_rest(x0)·d against the field at points moved
 // by d in random directions, with its ratio to the bound ½(b d)².
+// --exponents only prints, per angular exponent N, the exact sum against the default far field
+// (binomial angular weight for even N ≤ 8, the Chebyshev interpolant otherwise): times and errors.
 #include <omp.h>
 
 #include <chrono>
@@ -165,28 +168,59 @@ void print_split_table(const std::vector<std::size_t>& counts, const std::vector
   }
 }
 
+std::vector<double> parse_list(const std::string& list) {
+  std::vector<double> out;
+  for (std::size_t at = 0; at < list.size();) {
+    const std::size_t comma = list.find(',', at);
+    out.push_back(std::stod(list.substr(at, comma - at)));
+    at = comma == std::string::npos ? list.size() : comma + 1;
+  }
+  return out;
+}
+
+void print_exponent_table(const std::vector<std::size_t>& counts, const std::vector<double>& exponents,
+                          const std::vector<Vec3>& points) {
+  std::printf("| N | far-field weight | sprouts | exact +grad cpu s | far field +grad cpu s | speed-up |"
+              " stress err | gradient err |\n|---|---|---|---|---|---|---|---|\n");
+  for (double N : exponents)
+    for (std::size_t n : counts) {
+      const auto sprouts = random_sprouts(n, 42);
+      SproutStressParameters p = gel_parameters();
+      p.angular_exponent = N;
+      std::vector<StressSample> ref, out;
+      const Timing te = time_batch(SproutStressField(sprouts, p), points, true, ref, 0);
+      p.far_field = true;
+      const SproutStressField far(sprouts, p);
+      const Timing tf = time_batch(far, points, true, out);
+      const bool even = N == 2 * std::floor(N / 2) && N <= 8;
+      std::printf("| %g | %s | %zu | %.3f | %.3f | %.1f | %.2e | %.2e |\n", N,
+                  !far.far_field_active() ? "none (exact)" : even ? "binomial" : "Chebyshev", n, te.cpu,
+                  tf.cpu, te.cpu / tf.cpu, stress_error(out, ref), gradient_error(out, ref));
+      std::fflush(stdout);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::size_t> counts{5000, 20000};
+  std::vector<double> exponents;
   bool sweep = false, taylor = false, split = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--taylor")) {
       taylor = true;
     } else if (!std::strcmp(argv[i], "--split")) {
       split = true;
+    } else if (!std::strcmp(argv[i], "--exponents") && i + 1 < argc) {
+      exponents = parse_list(argv[++i]);
     } else if (!std::strcmp(argv[i], "--sweep")) {
       sweep = true;
     } else if (!std::strcmp(argv[i], "--sprouts") && i + 1 < argc) {
       counts.clear();
-      std::string list = argv[++i];
-      for (std::size_t at = 0; at < list.size();) {
-        const std::size_t comma = list.find(',', at);
-        counts.push_back(std::stoul(list.substr(at, comma - at)));
-        at = comma == std::string::npos ? list.size() : comma + 1;
-      }
+      for (double c : parse_list(argv[++i])) counts.push_back(static_cast<std::size_t>(c));
     } else {
-      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--sweep] [--taylor] [--split]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--sweep] [--taylor] [--split] [--exponents 1,2,3]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -227,6 +261,10 @@ int main(int argc, char** argv) {
   }
   if (split) {
     print_split_table(counts, points);
+    return 0;
+  }
+  if (!exponents.empty()) {
+    print_exponent_table(counts, exponents, points);
     return 0;
   }
   std::printf("wall = best batch wall time; cpu = CPU seconds of that batch over all threads\n\n");

@@ -16,6 +16,11 @@ namespace {
 // Symmetric index pairs of a 3×3 tensor: the near-field sums keep 6 components, not 9.
 constexpr int kSym[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
 
+// The far field's angular weight: at most degree 8 (165 direction moments per cell), so for
+// N/2 up to 8; a narrower fan (larger N) is summed exactly.
+constexpr int kMaxFarDegree = 8;
+constexpr double kMaxFarHalfExponent = 8.0;
+
 // e^x, branch free so the loops vectorise (std::exp does not without -ffast-math). Cody–Waite
 // reduction x = k ln2 + r, |r| ≤ ln2/2, degree-12 Taylor polynomial (truncation < 2e-16
 // relative), 2^k assembled in the exponent bits. x is clamped to [−708, 708]: below, e^−708 ≈
@@ -76,12 +81,49 @@ struct IntegerLaw {
   }
 };
 
+// ln x for x in [1e-300, 1], branch free like exp_clamped (std::log does not vectorise).
+// x = 2^e·f with f in [√½, √2); ln f = 2 atanh(s), s = (f − 1)/(f + 1), |s| ≤ 0.172, by its odd
+// series to s^21 (truncation < 1e-17); e ln 2 in two parts; the integer e becomes a double by the
+// shift trick of exp_clamped. Against std::log over 1e7 points of [1e-300, 1]: ≤ 4.8e-16
+// relative; e^(m ln x) against std::pow(x, m), m ∈ [0.5, 1.5]: ≤ 6e-14 (the largest at x ≈
+// 1e-290, where m ln x is large), 1e-15 for x > 1e-10.
+[[gnu::always_inline]] inline double log_unit(double x) {
+  constexpr double kShift = 6755399441055744.0;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  constexpr std::uint64_t kMantissa = (std::uint64_t{1} << 52) - 1;
+  constexpr std::uint64_t kOne = std::uint64_t{1023} << 52;
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  double f = std::bit_cast<double>((bits & kMantissa) | kOne);  // [1, 2)
+  std::uint64_t biased = bits >> 52;
+  const bool high = f > 1.4142135623730951;
+  f = high ? 0.5 * f : f;
+  biased = high ? biased + 1 : biased;
+  const double e = std::bit_cast<double>(std::bit_cast<std::uint64_t>(kShift) + biased) - kShift - 1023.0;
+  const double s = (f - 1.0) / (f + 1.0);
+  const double z = s * s;
+  double p = 1.0 / 21;
+  p = p * z + 1.0 / 19;
+  p = p * z + 1.0 / 17;
+  p = p * z + 1.0 / 15;
+  p = p * z + 1.0 / 13;
+  p = p * z + 1.0 / 11;
+  p = p * z + 1.0 / 9;
+  p = p * z + 1.0 / 7;
+  p = p * z + 1.0 / 5;
+  p = p * z + 1.0 / 3;
+  p = p * z + 1.0;
+  return e * kLn2Hi + (2.0 * s * p + e * kLn2Lo);
+}
+
 struct PowLaw {
   double m;
   void eval(double c, double& w, double& dw) const {
     double base = 0.5 * (1.0 + c);
     base = base < 0.0 ? 0.0 : (base > 1.0 ? 1.0 : base);
-    w = std::pow(base, m);
+    // base^m = e^(m ln base); the clamp keeps ln finite, the select gives 0^m = 0 (m > 0 here).
+    const double safe = base < 1e-300 ? 1e-300 : base;
+    w = base > 0.0 ? exp_clamped(m * log_unit(safe)) : 0.0;
     dw = base > 0.0 ? 0.5 * m * w / base : 0.0;  // infinite for N < 2 at base 0: decision, 0
   }
 };
@@ -314,27 +356,65 @@ struct Accum {
   }
 };
 
-// The direction moments Σ_s v̂^α of a cell, |α| ≤ m, and the coefficients that turn them into
-// Σ_s ((1 + v̂_s·û)/2)^m = Σ_α coef_α M_α û^α (binomial, then multinomial expansion).
+// The angular weight as a polynomial in t = v̂·û, w(t) = Σ_k c_k t^k ≈ ((1 + t)/2)^(N/2).
+// For an even integer N it is the binomial expansion, exact; otherwise the degree-K Chebyshev
+// interpolant on [−1, 1] (near-minimax), converted to the monomial basis (well conditioned for
+// K ≤ 8). t is uniform on [−1, 1] for isotropic directions, so the interpolant's error is what a
+// far cell's W(û) carries; docs/active_stress.md tables it per N.
+std::vector<double> binomial_weight(int m) {
+  std::vector<double> c(m + 1);
+  double binom = 1;  // C(m, k), exact in double for m ≤ 8
+  for (int k = 0; k <= m; ++k) {
+    c[k] = std::ldexp(binom, -m);
+    binom = binom * (m - k) / (k + 1);
+  }
+  return c;
+}
+
+std::vector<double> chebyshev_weight(double half_n, int degree) {
+  const int count = degree + 1;
+  std::vector<double> value(count), node(count);
+  for (int j = 0; j < count; ++j) {
+    node[j] = std::cos(M_PI * (j + 0.5) / count);
+    value[j] = std::pow(0.5 * (1.0 + node[j]), half_n);
+  }
+  // Monomial coefficients of T_n by the recurrence T_{n+1} = 2t T_n − T_{n−1}.
+  std::vector<std::vector<double>> T(count, std::vector<double>(count, 0.0));
+  T[0][0] = 1;
+  if (count > 1) T[1][1] = 1;
+  for (int n = 1; n + 1 < count; ++n)
+    for (int k = 0; k < count; ++k)
+      T[n + 1][k] = (k > 0 ? 2 * T[n][k - 1] : 0.0) - T[n - 1][k];
+  std::vector<double> c(count, 0.0);
+  for (int n = 0; n < count; ++n) {
+    double a = 0;  // Chebyshev coefficient from the discrete orthogonality at the nodes
+    for (int j = 0; j < count; ++j) a += value[j] * std::cos(n * M_PI * (j + 0.5) / count);
+    a *= (n == 0 ? 1.0 : 2.0) / count;
+    for (int k = 0; k < count; ++k) c[k] += a * T[n][k];
+  }
+  return c;
+}
+
+// The direction moments Σ_s v̂^α of a cell, |α| ≤ K, and the coefficients that turn them into
+// Σ_s w(v̂_s·û) = Σ_α coef_α M_α û^α: coef_α = c_|α| · |α|!/(α_x! α_y! α_z!) (multinomial).
 struct Monomial {
   int p, q, r;
   double coef;
 };
 
-std::vector<Monomial> angular_monomials(int m) {
+std::vector<Monomial> angular_monomials(const std::vector<double>& weight) {
   auto fact = [](int n) {
     double f = 1;
     for (int i = 2; i <= n; ++i) f *= i;
     return f;
   };
   std::vector<Monomial> out;
-  for (int k = 0; k <= m; ++k)
+  for (int k = 0; k < static_cast<int>(weight.size()); ++k)
     for (int p = k; p >= 0; --p)
       for (int q = k - p; q >= 0; --q) {
         const int r = k - p - q;
-        const double binom = fact(m) / (fact(k) * fact(m - k));
         const double multi = fact(k) / (fact(p) * fact(q) * fact(r));
-        out.push_back({p, q, r, std::ldexp(binom * multi, -m)});
+        out.push_back({p, q, r, weight[k] * multi});
       }
   return out;
 }
@@ -343,7 +423,7 @@ struct CellAggregate {
   double count = 0;
   Vec3 centroid = Vec3::Zero();
   Mat3 covariance = Mat3::Zero();  // (1/n) Σ δδᵀ, δ = x_s − centroid
-  std::vector<double> moments;     // per angular_monomials()
+  std::vector<double> moments;     // coef_α Σ_s v̂^α, per angular_monomials()
 };
 
 void require(bool ok, const std::string& what) {
@@ -364,7 +444,9 @@ struct SproutStressField::Impl {
   std::array<int, 3> n{1, 1, 1};
   std::vector<std::size_t> cell_start;  // size cells + 1
   bool far = false;
-  int far_m = 0;
+  int far_m = 0;                     // degree of the angular weight polynomial
+  bool exact_weight = false;         // the polynomial is cos^N(ψ/2) itself (even integer N)
+  std::vector<double> angular_weight;  // its coefficients c_0..c_far_m
   std::vector<Monomial> monomials;
   std::vector<CellAggregate> cells;  // far field, N/2 ≥ 2 (scalar path)
   LinearCells lin;                   // far field, N ∈ {0, 2} (vectorised path)
@@ -430,8 +512,14 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
   const bool even_integer = half_n == std::floor(half_n);
   integer_m = even_integer && half_n <= 4 ? static_cast<int>(half_n) : -1;
   pow_m = half_n;
-  far = p.far_field && integer_m >= 0;
-  far_m = far ? integer_m : 0;
+  // The far field's angular weight: exact for an even integer N ≤ 8, a Chebyshev interpolant
+  // of degree clamp(⌈N/2⌉, 4, 8) for any other N ≤ 16 (exact to rounding for even N ≤ 16);
+  // beyond N = 16 the fan is too narrow for degree 8 and every cell is summed exactly.
+  exact_weight = integer_m >= 0;
+  far = p.far_field && half_n <= kMaxFarHalfExponent;
+  far_m = !far ? 0 : exact_weight ? integer_m
+                   : std::clamp(static_cast<int>(std::ceil(half_n)), 4, kMaxFarDegree);
+  if (far) angular_weight = exact_weight ? binomial_weight(far_m) : chebyshev_weight(half_n, far_m);
 
   radial.a = p.magnitude;
   radial.b = p.decay;
@@ -530,7 +618,7 @@ void SproutStressField::Impl::choose_grid(const Vec3& hi) {
 }
 
 void SproutStressField::Impl::build_aggregates() {
-  monomials = angular_monomials(far_m);
+  monomials = angular_monomials(angular_weight);
   cells.assign(cell_start.size() - 1, CellAggregate{});
   for (std::size_t c = 0; c + 1 < cell_start.size(); ++c) {
     const std::size_t b = cell_start[c], e = cell_start[c + 1];
@@ -553,6 +641,7 @@ void SproutStressField::Impl::build_aggregates() {
       }
     }
     agg.covariance /= agg.count;
+    for (std::size_t q = 0; q < monomials.size(); ++q) agg.moments[q] *= monomials[q].coef;
   }
   nonempty_before.assign(cells.size() + 1, 0);
   for (std::size_t c = 0; c < cells.size(); ++c)
@@ -566,11 +655,11 @@ void SproutStressField::Impl::build_aggregates() {
     lin.cy[c] = agg.centroid[1];
     lin.cz[c] = agg.centroid[2];
     // W(û) = Σ_α coef_α M_α û^α, degree ≤ 1: constant term, then the x, y, z terms.
-    lin.w0[c] = monomials[0].coef * agg.moments[0];
+    lin.w0[c] = agg.moments[0];
     if (far_m == 1) {
-      lin.sx[c] = monomials[1].coef * agg.moments[1];
-      lin.sy[c] = monomials[2].coef * agg.moments[2];
-      lin.sz[c] = monomials[3].coef * agg.moments[3];
+      lin.sx[c] = agg.moments[1];
+      lin.sy[c] = agg.moments[2];
+      lin.sz[c] = agg.moments[3];
     }
     lin.c00[c] = agg.covariance(0, 0);
     lin.c11[c] = agg.covariance(1, 1);
@@ -614,7 +703,7 @@ void SproutStressField::Impl::far_cell(const CellAggregate& cell, const Vec3& x,
   const double b = radial.b;
 
   // W(û) and its (unprojected) gradient from the direction moments.
-  double pw[3][5];
+  double pw[3][kMaxFarDegree + 1];
   for (int a = 0; a < 3; ++a) {
     pw[a][0] = 1;
     for (int k = 1; k <= far_m; ++k) pw[a][k] = pw[a][k - 1] * u[a];
@@ -623,7 +712,7 @@ void SproutStressField::Impl::far_cell(const CellAggregate& cell, const Vec3& x,
   Vec3 dW = Vec3::Zero();
   for (std::size_t q = 0; q < monomials.size(); ++q) {
     const auto& mo = monomials[q];
-    const double cm = mo.coef * cell.moments[q];
+    const double cm = cell.moments[q];
     W += cm * pw[0][mo.p] * pw[1][mo.q] * pw[2][mo.r];
     if (mo.p > 0) dW[0] += cm * mo.p * pw[0][mo.p - 1] * pw[1][mo.q] * pw[2][mo.r];
     if (mo.q > 0) dW[1] += cm * mo.q * pw[0][mo.p] * pw[1][mo.q - 1] * pw[2][mo.r];

@@ -26,8 +26,10 @@
 // - far field: cells of the index whose centre is farther than far_field_opening·h from x are
 //   replaced by one cell aggregate (centroid, direction moments, position covariance); cells in
 //   the next shell (width far_field_blend·h) are blended smoothly (C¹ in x) between exact and
-//   aggregate. Only for an even integer N ≤ 8 (cos^N(ψ/2) is then a polynomial in v̂);
-//   otherwise every cell is summed exactly and far_field_active() is false.
+//   aggregate. The aggregate needs cos^N(ψ/2) as a polynomial in v̂·û: for an even integer
+//   N ≤ 8 it is one (exact); for any other N ≤ 16 it is the Chebyshev interpolant of degree
+//   clamp(⌈N/2⌉, 4, 8), whose error is measured per N in docs/active_stress.md. Beyond N = 16
+//   every cell is summed exactly and far_field_active() is false.
 //
 // Pure computation: no sockets, no global state. Thread-safe for concurrent evaluate() calls.
 #include <array>
@@ -65,7 +67,7 @@ struct SproutStressParameters {
   // Gauss points, 20k sprouts), 7× cheaper than the exact sum and 1.5× cheaper (and 4× more
   // accurate) than the exact sum cut at r_c = 2800 µm. far_field = false gives the exact sum.
   double cutoff_taper = 0.1;       // share of r_c over which the C¹ taper runs, [0, 1); 0 = hard cut
-  bool far_field = true;           // aggregate far cells (even integer N ≤ 8; else exact)
+  bool far_field = true;           // aggregate far cells (N ≤ 16; else exact)
   double far_field_opening = 3.0;  // exact within this many cell sizes of a cell centre, ≥ 1.5
   double far_field_blend = 1.0;    // width of the exact→aggregate blend shell, cell sizes, (0, 1]
   double cell_size = 0.0;          // µm, index cell edge h; 0 = automatic: 2/b with the far

@@ -203,7 +203,9 @@ TEST(ActiveStressFarField, ExactWhenEveryCellHoldsOneSource) {
         const Vec3 d = origin ? Vec3::Zero() : Vec3(jitter(rng), jitter(rng), jitter(rng));
         sprouts.push_back({Vec3(100.0 * i + 20, 100.0 * j + 20, 100.0 * k + 20) + d, random_unit(rng)});
       }
-  for (double N : {0.0, 2.0, 4.0, 8.0}) {
+  // Even N ≤ 8 use the binomial weight; 10 and 16 the Chebyshev interpolant, which is exact (to
+  // rounding) for a polynomial of its own degree.
+  for (double N : {0.0, 2.0, 4.0, 8.0, 10.0, 16.0}) {
     SproutStressParameters p;
     p.angular_exponent = N;
     p.cell_size = 100;
@@ -213,51 +215,78 @@ TEST(ActiveStressFarField, ExactWhenEveryCellHoldsOneSource) {
     p.far_field = true;
     const SproutStressField far(sprouts, p), ref(sprouts, exact);
     ASSERT_TRUE(far.far_field_active());
+    const double tol = N <= 8 ? 1e-12 : 1e-10;
     for (const Vec3& x : random_points(20, Vec3(1200, 800, 600), 17)) {
       const StressSample a = far.evaluate(x, true), b = ref.evaluate(x, true);
-      EXPECT_LT((a.stress - b.stress).norm(), 1e-12 * b.stress.norm()) << "N " << N;
+      EXPECT_LT((a.stress - b.stress).norm(), tol * b.stress.norm()) << "N " << N;
       for (int kk = 0; kk < 3; ++kk)
-        EXPECT_LT((a.gradient[kk] - b.gradient[kk]).norm(), 1e-11 * b.gradient[kk].norm());
+        EXPECT_LT((a.gradient[kk] - b.gradient[kk]).norm(), 10 * tol * b.gradient[kk].norm()) << "N " << N;
     }
   }
-  SproutStressParameters odd;
-  odd.angular_exponent = 3;
-  odd.far_field = true;
-  EXPECT_FALSE(SproutStressField(sprouts, odd).far_field_active());  // falls back to exact
+  SproutStressParameters narrow;
+  narrow.angular_exponent = 16.5;  // beyond degree 8: every cell summed exactly
+  EXPECT_FALSE(SproutStressField(sprouts, narrow).far_field_active());
 }
 
-TEST(ActiveStressFarField, ErrorOnTheGelBelowItsStatedBound) {
-  // 5000 random sprouts with images in the 1/8 gel, default far field (cells 2/b = 500 µm, exact
-  // zone 3 cells): the bound is the documented figure (docs/active_stress.md) with a margin.
-  const auto sprouts = random_sprouts(5000, kGel, 18);
-  const auto points = random_points(100, kGel, 19);
+// Far-field error against the exact sum on the 1/8 gel with images: {σ, ∇σ} Frobenius error
+// over the points, and the pair counts of both.
+struct FarFieldError {
+  double stress, gradient, pair_share;
+};
+
+FarFieldError far_field_error_on_gel(double N, std::size_t sprouts_count, std::size_t points_count) {
+  const auto sprouts = random_sprouts(sprouts_count, kGel, 18);
+  const auto points = random_points(points_count, kGel, 19);
   SproutStressParameters p = gel_parameters();
+  p.angular_exponent = N;
   std::vector<StressSample> exact, approx;
   SproutStressField(sprouts, p).evaluate(points, true, exact);
   p.far_field = true;
   const SproutStressField far(sprouts, p);
   EXPECT_EQ(far.cell_size(), 500.0);
+  EXPECT_TRUE(far.far_field_active());
   far.evaluate(points, true, approx);
-  const double err = field_error(approx, exact);
   std::uint64_t pa = 0, pe = 0;
+  double gnum = 0, gden = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     pa += approx[i].pairs;
     pe += exact[i].pairs;
-  }
-  double gnum = 0, gden = 0;
-  for (std::size_t i = 0; i < points.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       gnum += (approx[i].gradient[k] - exact[i].gradient[k]).squaredNorm();
       gden += exact[i].gradient[k].squaredNorm();
     }
-  const double gerr = std::sqrt(gnum / gden);
-  RecordProperty("far_field_error", std::to_string(err));
-  EXPECT_LT(err, 1e-3);   // measured 3.4e-4 here, 1.8e-4 with 20k sprouts (bench)
-  EXPECT_LT(gerr, 3e-3);  // measured 6.5e-4 with 20k sprouts (bench)
-  EXPECT_GT(err, 1e-7);   // it is an approximation: the test would notice a silent fallback
-  EXPECT_LT(pa, pe / 4);  // and worth having
-  std::printf("far-field error %.3g (gradient %.3g), pairs %.3g of exact\n", err, gerr,
-              double(pa) / pe);
+  }
+  return {field_error(approx, exact), std::sqrt(gnum / gden), double(pa) / double(pe)};
+}
+
+TEST(ActiveStressFarField, ErrorOnTheGelBelowItsStatedBound) {
+  // 5000 random sprouts with images in the 1/8 gel, default far field (cells 2/b = 500 µm, exact
+  // zone 3 cells): the bound is the documented figure (docs/active_stress.md) with a margin.
+  const FarFieldError e = far_field_error_on_gel(2.0, 5000, 100);
+  RecordProperty("far_field_error", std::to_string(e.stress));
+  EXPECT_LT(e.stress, 1e-3);     // measured 3.4e-4 here, 1.8e-4 with 20k sprouts (bench)
+  EXPECT_LT(e.gradient, 3e-3);   // measured 6.5e-4 with 20k sprouts (bench)
+  EXPECT_GT(e.stress, 1e-7);     // it is an approximation: the test would notice a silent fallback
+  EXPECT_LT(e.pair_share, 0.25); // and worth having
+  std::printf("far-field error %.3g (gradient %.3g), pairs %.3g of exact\n", e.stress, e.gradient,
+              e.pair_share);
+}
+
+TEST(ActiveStressFarField, InterpolatedAngularWeightKeepsTheBoundOffTheEvenIntegers) {
+  // N off the even integers: the far cells' angular weight is a Chebyshev interpolant of
+  // ((1 + t)/2)^(N/2), whose own error (largest for N = 1, the sqrt-like fan) adds to the
+  // cumulant error. The paper's sensitivity values around N = 2, a wide fan, narrow ones, with
+  // even N (exact weight) among them: the error is smooth in N (measured 2.8e-4 at N = 1, 4.3e-4
+  // at 2, 5.5e-4 at 3, 6.5e-4 at 4, 1.31e-3 at 15, 1.35e-3 at 16), so it is the cumulant's, which
+  // grows as the fan narrows, not the interpolant's.
+  for (double N : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 15.0, 16.0}) {
+    const FarFieldError e = far_field_error_on_gel(N, 2000, 40);
+    EXPECT_LT(e.stress, N <= 6 ? 1e-3 : 2e-3) << "N " << N;
+    EXPECT_LT(e.gradient, 3e-3) << "N " << N;
+    EXPECT_LT(e.pair_share, 0.5) << "N " << N;
+    std::printf("N %4.1f: far-field error %.3g (gradient %.3g), pairs %.3g of exact\n", N,
+                e.stress, e.gradient, e.pair_share);
+  }
 }
 
 TEST(ActiveStressDeterminism, BatchIsBitwiseIdenticalForOneAndTwoThreads) {
