@@ -45,13 +45,16 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)          # compressed VTK output (vtkZLibDataCompressor)
 find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD + UMFPACK
 
-# A build id recorded in every trace header: which sources produced a trace.
-execute_process(COMMAND git -C "${CMAKE_CURRENT_SOURCE_DIR}" describe --always --dirty
-  OUTPUT_VARIABLE ANGIO_GIT_ID OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT ANGIO_GIT_ID)
-  set(ANGIO_GIT_ID "unknown")
-endif()
-set(ANGIO_BUILD_ID "${PROJECT_VERSION}+${ANGIO_GIT_ID}-${CMAKE_BUILD_TYPE}")
+# A build id recorded in every trace header: which sources produced a trace. Computed at every
+# build by cmake/BuildId.cmake (a commit or an edit after configuring must change it); the
+# target angio_build_id regenerates ${ANGIO_BUILD_ID_HEADER}, which only protocol/trace.cpp reads.
+set(ANGIO_BUILD_ID_HEADER "${CMAKE_CURRENT_BINARY_DIR}/generated/angio_build_id.hpp")
+add_custom_target(angio_build_id
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUTPUT=${ANGIO_BUILD_ID_HEADER}
+          -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/BuildId.cmake
+  BYPRODUCTS ${ANGIO_BUILD_ID_HEADER}
+  COMMENT "build id")
 
 if(ANGIO_BUILD_TESTS)
   enable_testing()

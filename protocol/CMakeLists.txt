@@ -43,7 +43,9 @@ add_library(angio_protocol
   version.cpp)
 target_include_directories(angio_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_protocol PUBLIC angio_protocol_messages angio::checkpoint angio::geometry angio::model cppzmq Threads::Threads PRIVATE CLI11::CLI11)
-target_compile_definitions(angio_protocol PRIVATE ANGIO_BUILD_ID="${ANGIO_BUILD_ID}")
+add_dependencies(angio_protocol angio_build_id)
+target_include_directories(angio_protocol PRIVATE ${PROJECT_BINARY_DIR}/generated)
+set_source_files_properties(trace.cpp PROPERTIES OBJECT_DEPENDS ${ANGIO_BUILD_ID_HEADER})
 add_library(angio::protocol ALIAS angio_protocol)
 
 # angio-keygen: CurveZMQ key pairs for remote links (docs/protocol.md, "Security").

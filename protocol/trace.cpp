@@ -13,9 +13,7 @@
 #include "protocol/checkpoint_blob.hpp"
 #include "protocol/transport.hpp"
 
-#ifndef ANGIO_BUILD_ID
-#define ANGIO_BUILD_ID "unknown"
-#endif
+#include "angio_build_id.hpp"  // generated at build time: cmake/BuildId.cmake
 
 namespace angio::protocol {
 namespace {

@@ -93,3 +93,6 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
            angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs tools=${PROJECT_SOURCE_DIR}/tools)
   set_tests_properties(SquareGelSymmetry PROPERTIES LABELS e2e TIMEOUT 900 PROCESSORS 2)
 endif()
+
+# The build id is computed at build time (cmake/BuildId.cmake): clean, edited, untracked, no git.
+add_test(NAME BuildId COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build_id_test.sh ${PROJECT_SOURCE_DIR})
