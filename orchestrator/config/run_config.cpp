@@ -2,6 +2,7 @@
 
 #include "model/growth_schedule.hpp"
 
+#include <algorithm>
 #include <array>
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
@@ -387,25 +388,33 @@ const YAML::Node child_of(const YAML::Node& map, const char* key) {
   return map.IsMap() ? map[key] : YAML::Node();
 }
 
-// run.<key>: one of two words.
-void read_word(Reader& in, const YAML::Node& node, const char* key, const std::array<const char*, 2>& allowed,
-               std::string& out) {
+// run.<key>: one of a few words.
+void read_word(Reader& in, const YAML::Node& node, const char* key,
+               const std::vector<std::string>& allowed, std::string& out) {
   const std::string path = std::string("run.") + key;
   if (auto n = node[key]) {
     if (auto v = in.text(n, path)) {
-      if (*v != allowed[0] && *v != allowed[1])
-        in.fail(path, n, "unknown value '" + *v + "'; allowed: " + allowed[0] + ", " + allowed[1]);
-      else
+      if (std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        in.fail(path, n, "unknown value '" + *v + "'; allowed: " + list);
+      } else {
         out = *v;
+      }
     }
   }
 }
 
 void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
   if (!present(node)) return;
+  if (node.IsMap() && node["trace_network"]) {  // renamed: say so rather than "unknown key"
+    in.fail("run.trace_network", node["trace_network"],
+            "renamed: use run.trace: slim (what 'reference' was), full or off");
+    return;
+  }
   if (!in.check_keys(node, "run",
                      {"output_dir", "seed", "end_time", "time_steps", "dt", "output_interval",
-                      "checkpoint_interval", "trace_network"}))
+                      "checkpoint_interval", "trace"}))
     return;
   if (auto n = node["output_dir"]) {
     if (auto v = in.text(n, "run.output_dir")) {
@@ -426,7 +435,12 @@ void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
   if (auto n = node["checkpoint_interval"])
     if (auto v = in.integer(n, "run.checkpoint_interval", {}, 1u << 30))
       run.checkpoint_interval = *v;
-  read_word(in, node, "trace_network", {"reference", "full"}, run.trace_network);
+  read_word(in, node, "trace", {"slim", "full", "off"}, run.trace);
+  // Resume replays trace.pb up to the checkpoint: without a trace a checkpoint cannot be used.
+  if (run.trace == "off" && run.checkpoint_interval > 0)
+    in.fail("run.checkpoint_interval", node["checkpoint_interval"],
+            "needs a trace (resume replays trace.pb up to the checkpoint); set run.trace: slim or "
+            "full, or run.checkpoint_interval: 0");
 }
 
 const std::vector<std::string> kFaceNames{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
@@ -816,7 +830,7 @@ void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_outpu
   if (with_output) {
     out << YAML::Key << "output_interval" << YAML::Value << c.run.output_interval;
     out << YAML::Key << "checkpoint_interval" << YAML::Value << c.run.checkpoint_interval;
-    out << YAML::Key << "trace_network" << YAML::Value << c.run.trace_network;
+    out << YAML::Key << "trace" << YAML::Value << c.run.trace;
   }
   out << YAML::EndMap;
   out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;

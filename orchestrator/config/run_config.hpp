@@ -56,9 +56,10 @@ struct RunSection {
   double dt = 0.125;                 // days, fixed steps only
   std::uint32_t output_interval = 1;      // write a ParaView frame every this many steps
   std::uint32_t checkpoint_interval = 0;  // checkpoint every this many steps; 0 = never
-  // "reference": the trace keeps a frame's network as a reference to its .vtp (slim trace);
-  // "full": the network itself, so the trace stands alone without the frame files.
-  std::string trace_network = "reference";
+  // trace.pb: "slim" keeps a frame's network as a reference to its .vtp (every other message
+  // whole); "full" the network itself, so the trace stands alone without the frame files; "off"
+  // writes no trace (no resume, no replay; a run that stops on a signal keeps no checkpoint).
+  std::string trace = "slim";
 };
 
 struct DomainSection {

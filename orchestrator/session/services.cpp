@@ -164,9 +164,10 @@ void Services::start(const std::string& run_id,
 }
 
 void Services::record(const protocol::WireEvent& e) {
+  if (!recording_) return;  // run.trace: off
   const bool frame_network = e.direction == v1::REPLY && e.envelope->has_growth_reply() &&
                              e.envelope->growth_reply().has_network() && !network_frame_file_.empty();
-  if (!frame_network || config_.run.trace_network != "reference") {
+  if (!frame_network || config_.run.trace != "slim") {
     recording_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix, e.received_unix);
     return;
   }

@@ -58,7 +58,7 @@ class Services final : public CoupledServices {
   void continue_trace(const std::string& path, std::uint64_t keep_bytes,
                       const std::string& handshake_path, const std::string& run_id);
   // Where the main trace has got to (bytes): what a checkpoint records to cut it at.
-  std::uint64_t trace_bytes() const { return trace_->bytes(); }
+  std::uint64_t trace_bytes() const { return trace_ ? trace_->bytes() : 0; }
   // Spawns both (or takes their endpoints), then connects both; `started` hears of each spawn.
   // Throws std::runtime_error when there is no socket folder (SocketDir::require).
   void start(const std::string& run_id, const std::function<void(const ServiceStart&)>& started);
@@ -86,7 +86,7 @@ class Services final : public CoupledServices {
   std::uint32_t last_step() const { return last_step_; }
   const std::string& last_request() const { return last_request_; }
   // The next GrowthReply's network goes to this frame file (relative to the run directory); a
-  // slim trace (run.trace_network: reference) records the reference instead of the network.
+  // slim trace (run.trace: slim) records the reference instead of the network.
   // Empty: the network is recorded in full. Holds for one reply.
   void expect_network_frame(std::string file) { network_frame_file_ = std::move(file); }
   // Of the last GrowthReply received (for the summary of a run that stopped mid-step).

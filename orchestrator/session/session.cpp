@@ -168,7 +168,7 @@ void Session::finish(RunOutcome& result) {
 void Session::open_or_reopen() {
   const RunStart start = start_record();
   if (!resume_) {
-    services_.open_trace(run_dir_.file("trace.pb"), run_id_);
+    if (config_.run.trace != "off") services_.open_trace(run_dir_.file("trace.pb"), run_id_);
     notify([&](RunObserver& o) { o.run_started(start); });
     return;
   }
@@ -285,7 +285,7 @@ void Session::step_completed(const StepResult& result) {
   // A signal during the step took effect here: the services' states are this step's end.
   if (interrupt_requested() && result.step.kind != StepKind::kFinal) {
     stopped_at_step_end_ = true;
-    checkpoints_->write_on_signal(result.step);
+    if (config_.run.trace != "off") checkpoints_->write_on_signal(result.step);  // resume needs the trace
     throw Interrupted("interrupted after step " + std::to_string(result.step.index));
   }
 }

@@ -9,7 +9,7 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
   set(fuzz_run ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)
   add_test(NAME Fuzz.RecordCorpus
     COMMAND $<TARGET_FILE:angio-run> ${PROJECT_SOURCE_DIR}/configs/small.yaml -q
-            --set run.output_dir=${fuzz_run} --set run.trace_network=full
+            --set run.output_dir=${fuzz_run} --set run.trace=full
             --set run.end_time=6 --set run.checkpoint_interval=4
             --set mechanics.backend_properties.threads=1 --set mechanics.fibres.quadrature_points=20)
   set_tests_properties(Fuzz.RecordCorpus PROPERTIES FIXTURES_SETUP fuzz_corpus LABELS e2e TIMEOUT 120)

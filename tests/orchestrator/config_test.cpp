@@ -126,6 +126,26 @@ TEST_F(ConfigTest, BadEnumListsAllowedValues) {
   EXPECT_NE(p[0].find("allowed: total_deformation, compounding"), std::string::npos) << p[0];
 }
 
+TEST_F(ConfigTest, TraceModesAndTheirMistakes) {
+  EXPECT_EQ(load("{}\n").run.trace, "slim");
+  EXPECT_EQ(load("run: {trace: off}\n").run.trace, "off");
+  EXPECT_EQ(load("{}\n", {"run.trace=full"}).run.trace, "full");
+  auto p = problems("run: {trace: none}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("run.trace"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("allowed: slim, full, off"), std::string::npos) << p[0];
+  // The old key is named with its replacement, at its line.
+  p = problems("run:\n  trace_network: reference\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].rfind(path() + ":2:", 0), 0u) << p[0];
+  EXPECT_NE(p[0].find("renamed: use run.trace: slim"), std::string::npos) << p[0];
+  // A checkpoint without a trace could never be resumed.
+  p = problems("run: {trace: off, checkpoint_interval: 2}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("run.checkpoint_interval"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("needs a trace"), std::string::npos) << p[0];
+}
+
 TEST_F(ConfigTest, YamlSyntaxErrorHasItsPosition) {
   const auto p = problems("growth: {branch_rate: 0.1\n");
   ASSERT_EQ(p.size(), 1u);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include "e2e_support.hpp"
@@ -82,10 +83,10 @@ void expect_same_frames(const std::string& run, const std::string& rebuilt) {
 TEST(ReplayE2e, FramesRebuiltFromSlimAndFullTracesEqualTheWrittenOnes) {
   const std::string dir = angio::test::make_temp_dir("angio-frames");
   std::map<std::string, std::uintmax_t> trace_size;
-  for (const std::string mode : {"reference", "full"}) {
+  for (const std::string mode : {"slim", "full"}) {
     const std::string run = dir + "/" + mode;
     const Output r = run_command(std::string(ANGIO_RUN_EXE) + " " + ANGIO_CONFIG_DIR +
-                                 "/small.yaml --quiet --set run.trace_network=" + mode + " --set run.output_dir=" + run);
+                                 "/small.yaml --quiet --set run.trace=" + mode + " --set run.output_dir=" + run);
     ASSERT_EQ(r.status, 0) << r.text;
     trace_size[mode] = fs::file_size(run + "/trace.pb");
     // A full trace stands alone: no run directory given.
@@ -95,20 +96,20 @@ TEST(ReplayE2e, FramesRebuiltFromSlimAndFullTracesEqualTheWrittenOnes) {
     ASSERT_EQ(f.status, 0) << f.text;
     expect_same_frames(run, run + "-rebuilt");
   }
-  EXPECT_LT(trace_size["reference"], trace_size["full"]);
+  EXPECT_LT(trace_size["slim"], trace_size["full"]);
   // Both runs wrote the same frames (the trace mode changes the trace only).
-  expect_same_frames(dir + "/reference", dir + "/full");
+  expect_same_frames(dir + "/slim", dir + "/full");
 
   // One character of a referenced frame's compressed points changed: the rebuild names the file
   // (the block fails zlib's check, or decodes to a network that fails the trace's digest).
-  const fs::path frame = dir + "/reference/frames/vessels_0001.vtp";
+  const fs::path frame = dir + "/slim/frames/vessels_0001.vtp";
   std::string text = file_bytes(frame);
   const auto at = text.find("Name=\"Points\"");
   ASSERT_NE(at, std::string::npos);
   const auto data = text.find("</DataArray>", at) - 20;  // inside the compressed blocks
   text[data] = text[data] == 'A' ? 'B' : 'A';
   std::ofstream(frame, std::ios::binary) << text;
-  const Output bad = run_command(std::string(ANGIO_TRACE_EXE) + " frames " + dir + "/reference/trace.pb --out " + dir +
+  const Output bad = run_command(std::string(ANGIO_TRACE_EXE) + " frames " + dir + "/slim/trace.pb --out " + dir +
                                  "/bad");
   EXPECT_EQ(bad.status, 2) << bad.text;
   EXPECT_NE(bad.text.find("vessels_0001.vtp"), std::string::npos) << bad.text;
@@ -116,6 +117,38 @@ TEST(ReplayE2e, FramesRebuiltFromSlimAndFullTracesEqualTheWrittenOnes) {
               bad.text.find("does not decompress") != std::string::npos) << bad.text;
   fs::remove_all(dir);
 }
+
+// stats.csv without its timing columns (from growth_compute_s on): what the model computed.
+std::string model_columns(const std::string& path) {
+  std::istringstream in(file_bytes(path));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    std::size_t at = 0;
+    for (int field = 0; field < 13 && at != std::string::npos; ++field) at = line.find(',', at + 1);
+    out += line.substr(0, at) + "\n";
+  }
+  EXPECT_NE(out.find("newton_iterations\n"), std::string::npos) << "stats.csv columns moved: " << out.substr(0, 200);
+  return out;
+}
+
+// run.trace: off writes no trace.pb and changes nothing else: the same stats, summary figures
+// and frames as the slim run of the same config, and the run is "completed".
+TEST(ReplayE2e, TraceOffWritesNoTraceAndTheSameRun) {
+  const std::string dir = angio::test::make_temp_dir("angio-trace-off");
+  for (const std::string mode : {"slim", "off"}) {
+    const Output r = run_command(std::string(ANGIO_RUN_EXE) + " " + ANGIO_CONFIG_DIR + "/small.yaml --quiet --set run.trace=" +
+                                 mode + " --set run.output_dir=" + dir + "/" + mode);
+    ASSERT_EQ(r.status, 0) << r.text;
+  }
+  EXPECT_TRUE(fs::exists(dir + "/slim/trace.pb"));
+  EXPECT_FALSE(fs::exists(dir + "/off/trace.pb"));
+  EXPECT_EQ(model_columns(dir + "/off/stats.csv"), model_columns(dir + "/slim/stats.csv"));
+  expect_same_frames(dir + "/slim", dir + "/off");
+  const std::string summary = file_bytes(dir + "/off/summary.json");
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos) << summary;
+  fs::remove_all(dir);
+}
+
 #else
 TEST(ReplayE2e, RecordedRealRunReplaysWithZeroDifference) { GTEST_SKIP() << "the real services are not built"; }
 #endif
