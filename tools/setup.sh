@@ -15,19 +15,7 @@ packages=(
   snakemake  # runs studies (tools/study.py); the default test suite runs studies
 )
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ "${#missing[@]}" -gt 0 ]; then
-  echo "setup: installing ${missing[*]}" >&2
-  export DEBIAN_FRONTEND=noninteractive
-  log="$(mktemp)"
-  if ! { apt-get update -qq && apt-get install -y -qq --no-install-recommends "${missing[@]}"; } >"$log" 2>&1; then
-    cat "$log" >&2; echo "setup: apt-get failed (log above)" >&2; exit 1
-  fi
-  rm -f "$log"
-fi
+"$here/tools/apt_ensure.sh" setup "${packages[@]}"
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 mkdir -p "$build"

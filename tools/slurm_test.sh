@@ -5,13 +5,5 @@
 #   tools/slurm_test.sh [extra ctest args]        as root on Debian 12
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-missing=()
-for p in slurm-wlm munge; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ "${#missing[@]}" -gt 0 ]; then
-  echo "slurm_test: installing ${missing[*]}" >&2
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq && apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+"$here/tools/apt_ensure.sh" slurm_test slurm-wlm munge
 exec "$here/tools/test.sh" -L slurm "$@"

@@ -79,6 +79,13 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
   add_test(NAME VtkReadsTheRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_reader_test.py
            angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs)
   set_tests_properties(VtkReadsTheRun PROPERTIES LABELS e2e TIMEOUT 120)
+  # ParaView itself (pvbatch under xvfb-run) reads the series and draws the full gel
+  # (tools/full_gel_figure.py); skipped with the reason where ParaView is not installed
+  # (tools/paraview_check.sh installs it and runs this test).
+  add_test(NAME ParaViewFullGelFigure COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/paraview_figure_test.py
+           angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs
+           figure=${PROJECT_SOURCE_DIR}/tools/full_gel_figure.py)
+  set_tests_properties(ParaViewFullGelFigure PROPERTIES LABELS "e2e;paraview" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "skipped")
 endif()
 
 # docs/model.md names every parameter the config accepts (issue 15).
