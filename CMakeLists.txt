@@ -42,6 +42,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+find_package(tinyxml2 REQUIRED)     # FEBio .feb meshes (geometry/mesh_files)
 find_package(ZLIB REQUIRED)          # compressed VTK output (vtkZLibDataCompressor)
 find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD + UMFPACK
 

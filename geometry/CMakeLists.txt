@@ -3,3 +3,5 @@ add_library(angio_geometry hex8.cpp hex_mesh.cpp point_locator.cpp)
 target_include_directories(angio_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(angio_geometry PUBLIC Eigen3::Eigen)
 add_library(angio::geometry ALIAS angio_geometry)
+
+add_subdirectory(mesh_files)

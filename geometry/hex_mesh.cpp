@@ -83,6 +83,26 @@ HexMesh make_box_mesh(const Vec3& lo, const Vec3& hi, std::array<int, 3> n) {
   return m;
 }
 
+std::array<int, 3> box_divisions(const HexMesh& mesh) {
+  if (mesh.nodes.empty()) return {0, 0, 0};
+  Vec3 lo = mesh.nodes.front(), hi = lo;
+  for (const Vec3& x : mesh.nodes) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  std::array<int, 3> n{};
+  std::size_t points = 1;
+  for (int d = 0; d < 3; ++d) {
+    std::vector<double> c;
+    for (const Vec3& x : mesh.nodes) c.push_back(x[d]);
+    std::sort(c.begin(), c.end());
+    n[d] = static_cast<int>(std::unique(c.begin(), c.end()) - c.begin()) - 1;
+    if (n[d] < 1) return {0, 0, 0};
+    points *= static_cast<std::size_t>(n[d] + 1);
+  }
+  if (points != mesh.nodes.size()) return {0, 0, 0};  // not a tensor grid: no box to build
+  const HexMesh box = make_box_mesh(lo, hi, n);
+  if (box.nodes != mesh.nodes || box.elements != mesh.elements) return {0, 0, 0};
+  return n;
+}
+
 void validate(const HexMesh& mesh) {
   const std::size_t nn = mesh.nodes.size();
   for (std::size_t e = 0; e < mesh.elements.size(); ++e) {

@@ -37,6 +37,11 @@ struct HexMesh {
 // i + (nx+1)(j + (ny+1) k). Face sets "x_min", "x_max", "y_min", "y_max", "z_min", "z_max".
 HexMesh make_box_mesh(const Vec3& lo, const Vec3& hi, std::array<int, 3> divisions);
 
+// The divisions of `mesh` if it is exactly make_box_mesh(lo, hi, n) of its bounding box (same
+// nodes bit for bit, in the same order, and the same elements; face sets not compared), else
+// {0, 0, 0}. Lets a box read from a file carry the divisions the built-in box carries.
+std::array<int, 3> box_divisions(const HexMesh& mesh);
+
 // Throws std::invalid_argument naming the first problem: node ids out of range, a face set
 // referring to missing nodes, an element with non-positive volume.
 void validate(const HexMesh& mesh);

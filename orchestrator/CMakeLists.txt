@@ -25,7 +25,7 @@ add_library(angio_orchestrator
   session/run_resumption.cpp
   session/session.cpp)
 target_include_directories(angio_orchestrator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::checkpoint angio::geometry angio::model yaml-cpp
+target_link_libraries(angio_orchestrator PUBLIC angio::protocol angio::checkpoint angio::geometry angio::mesh_files angio::model yaml-cpp
                       nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB)
 add_library(angio::orchestrator ALIAS angio_orchestrator)
 

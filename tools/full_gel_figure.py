@@ -39,7 +39,13 @@ def symmetry_faces(run):
 
 
 def mirrored(source, faces):
+    """Reflected across each face's plane: ParaView's Reflect takes the data's bounding-box
+    planes, so a face set of a mesh file is mirrored when it has a box face's name."""
     for face in faces:
+        if face not in FACE_PLANE:
+            print(f"full_gel_figure: not mirrored across '{face}': only the box faces' planes (x_min ... z_max) "
+                  "are known to this script", file=sys.stderr)
+            continue
         source = pv.Reflect(Input=source, Plane=FACE_PLANE[face], CopyInput=1)
     return source
 

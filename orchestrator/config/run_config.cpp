@@ -20,6 +20,11 @@
 #include <set>
 #include <sstream>
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
+#include "geometry/mesh_files/mesh_file.hpp"
+#include "protocol/mesh_codec.hpp"
 #include "orchestrator/config/yaml_document.hpp"
 #include "protocol/backend_properties.hpp"
 #include "protocol/defaults.hpp"
@@ -445,10 +450,101 @@ void read_run(Reader& in, const YAML::Node& node, RunSection& run) {
 
 const std::vector<std::string> kFaceNames{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
 
-void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain) {
+// The names a boundary map may use: the box's six faces, or the face sets of the mesh file.
+std::vector<std::string> face_set_names(const DomainSection& domain) {
+  if (!domain.mesh || domain.mesh_file.empty()) return kFaceNames;
+  std::vector<std::string> names;
+  for (const auto& f : domain.mesh->face_sets) names.push_back(f.name);
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "(none)" : out;
+}
+
+// domain.mesh: read the file now, so a bad mesh is reported with the config's other problems and
+// before any service starts. Relative paths are the config file's folder's.
+void read_mesh_file(Reader& in, const YAML::Node& n, DomainSection& domain, const std::string& config_path) {
+  auto file = in.text(n, "domain.mesh");
+  if (!file) return;
+  fs::path p(*file);
+  if (p.is_relative()) p = fs::absolute(fs::path(config_path)).parent_path() / p;
+  try {
+    domain.mesh = std::make_shared<const geometry::HexMesh>(geometry::read_mesh_file(p.lexically_normal().string()));
+    domain.mesh_file = p.lexically_normal().string();
+  } catch (const geometry::MeshFileError& e) {
+    in.fail("domain.mesh", n, e.what());
+  }
+}
+
+void read_boundary_map(Reader& in, const YAML::Node& b, DomainSection& domain) {
+  const std::vector<std::string> names = face_set_names(domain);
+  domain.boundary = "explicit";
+  domain.faces.clear();
+  for (const auto& face : names) domain.faces[face] = v1::FREE;
+  for (auto it = b.begin(); it != b.end(); ++it) {
+    const std::string face = it->first.Scalar();
+    const std::string path = "domain.boundary." + face;
+    if (std::find(names.begin(), names.end(), face) == names.end()) {
+      in.fail(path, it->first, std::string(domain.mesh_file.empty() ? "not a face of the box" : "not a face set of the mesh file") +
+                                   "; its face sets: " + joined(names));
+      continue;
+    }
+    auto kind = in.text(it->second, path);
+    if (!kind) continue;
+    const std::string k = lower(*kind);
+    if (k == "free") domain.faces[face] = v1::FREE;
+    else if (k == "symmetry") domain.faces[face] = v1::SYMMETRY;
+    else if (k == "fixed") domain.faces[face] = v1::FIXED;
+    else in.fail(path, it->second, "unknown kind '" + *kind + "'; allowed: free, symmetry, fixed");
+  }
+}
+
+void read_boundary(Reader& in, const YAML::Node& b, DomainSection& domain) {
+  if (!b) {
+    if (!domain.mesh_file.empty()) domain.faces = boundary_preset(domain.boundary);
+    return;
+  }
+  if (b.IsMap()) return read_boundary_map(in, b, domain);
+  const std::string name = b.Scalar();
+  try {
+    domain.faces = boundary_preset(name);
+    domain.boundary = name;
+  } catch (const std::invalid_argument&) {
+    in.fail("domain.boundary", b, "unknown preset '" + name + "'; allowed: LAC, SAC, UNC, or a map face: kind");
+  }
+}
+
+// A preset names the box's faces: a mesh file must have them. A symmetry set must be a plane of
+// constant x, y or z (its images and its constraint need the plane).
+void check_face_sets(Reader& in, const YAML::Node& node, const DomainSection& domain) {
+  if (!domain.mesh) return;
+  const YAML::Node b = child_of(node, "boundary");
+  for (const auto& [face, kind] : domain.faces) {
+    const geometry::FaceSet* set = domain.mesh->find_face_set(face);
+    if (!set) {
+      in.fail(b ? "domain.boundary" : "domain.mesh", b ? b : child_of(node, "mesh"),
+              "the preset '" + domain.boundary + "' needs a face set '" + face + "', which the mesh file does not have; its face sets: " +
+                  joined(face_set_names(domain)) + " (or give domain.boundary as a map of them)");
+      return;
+    }
+    if (kind == v1::SYMMETRY && set->normal_axis < 0)
+      in.fail("domain.boundary." + face, b && b.IsMap() ? b[face] : b,
+              "a symmetry face set must lie in a plane x, y or z = constant; '" + face + "' does not");
+  }
+}
+
+void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain, const std::string& config_path) {
   domain.faces = boundary_preset(domain.boundary);
   if (!present(node)) return;
-  if (!in.check_keys(node, "domain", {"size", "divisions", "boundary"})) return;
+  if (!in.check_keys(node, "domain", {"size", "divisions", "boundary", "mesh"})) return;
+  if (auto n = node["mesh"]) {
+    for (const char* key : {"size", "divisions"})
+      if (node[key]) in.fail(std::string("domain.") + key, node[key], "not with domain.mesh: the mesh file gives the gel's shape");
+    read_mesh_file(in, n, domain, config_path);
+  }
   if (auto n = node["size"])
     if (auto v = in.numbers(n, "domain.size", 3, kPositive))
       for (int i = 0; i < 3; ++i) domain.size[i] = (*v)[i];
@@ -462,34 +558,9 @@ void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain) {
       }
     }
   }
-  const YAML::Node b = node["boundary"];
-  if (!b) return;
-  if (b.IsScalar()) {
-    const std::string name = b.Scalar();
-    try {
-      domain.faces = boundary_preset(name);
-      domain.boundary = name;
-    } catch (const std::invalid_argument&) {
-      in.fail("domain.boundary", b,
-              "unknown preset '" + name + "'; allowed: LAC, SAC, UNC, or a map face: kind");
-    }
-    return;
-  }
-  if (!in.check_keys(b, "domain.boundary", kFaceNames)) return;
-  domain.boundary = "explicit";
-  for (const auto& face : kFaceNames) domain.faces[face] = v1::FREE;
-  for (auto it = b.begin(); it != b.end(); ++it) {
-    const std::string face = it->first.Scalar();
-    if (std::find(kFaceNames.begin(), kFaceNames.end(), face) == kFaceNames.end()) continue;
-    const std::string path = "domain.boundary." + face;
-    auto kind = in.text(it->second, path);
-    if (!kind) continue;
-    const std::string k = lower(*kind);
-    if (k == "free") domain.faces[face] = v1::FREE;
-    else if (k == "symmetry") domain.faces[face] = v1::SYMMETRY;
-    else if (k == "fixed") domain.faces[face] = v1::FIXED;
-    else in.fail(path, it->second, "unknown kind '" + *kind + "'; allowed: free, symmetry, fixed");
-  }
+  if (node["mesh"] && !domain.mesh) return;  // the file's problem is reported; nothing to check against
+  read_boundary(in, node["boundary"], domain);
+  check_face_sets(in, node, domain);
 }
 
 bool is_executable(const fs::path& p) {
@@ -503,7 +574,7 @@ std::optional<std::string> resolve_program(const std::string& name, const std::s
                                            const std::string& config_path) {
   if (name.find('/') != std::string::npos) {
     fs::path p(name);
-    if (p.is_relative()) p = fs::absolute(fs::path(config_path).parent_path()) / p;
+    if (p.is_relative()) p = fs::absolute(fs::path(config_path)).parent_path() / p;
     if (is_executable(p)) return fs::weakly_canonical(p).string();
     return std::nullopt;
   }
@@ -534,7 +605,7 @@ void read_curve(Reader& in, const YAML::Node& node, const std::string& path, Lau
     const auto v = in.text(n, path + "." + key);
     if (!v) return;
     fs::path p(*v);
-    if (p.is_relative()) p = fs::absolute(fs::path(config_path).parent_path()) / p;
+    if (p.is_relative()) p = fs::absolute(fs::path(config_path)).parent_path() / p;
     file = p.lexically_normal().string();
     try {
       use(protocol::read_curve_key_file(file));
@@ -672,12 +743,43 @@ std::string count_text(double n) {
   return text;
 }
 
+// Before the box is built (its size is checked first) from its divisions; a file's from its mesh.
 std::uint64_t element_count(const DomainSection& d) {
+  if (d.mesh) return d.mesh->element_count();
   return std::uint64_t(d.divisions[0]) * std::uint64_t(d.divisions[1]) * std::uint64_t(d.divisions[2]);
 }
 
 std::uint64_t node_count(const DomainSection& d) {
+  if (d.mesh) return d.mesh->node_count();
   return std::uint64_t(d.divisions[0] + 1) * std::uint64_t(d.divisions[1] + 1) * std::uint64_t(d.divisions[2] + 1);
+}
+
+double gel_volume(const DomainSection& d) {
+  if (!d.mesh) return d.size[0] * d.size[1] * d.size[2];
+  double v = 0;
+  for (std::size_t e = 0; e < d.mesh->element_count(); ++e) v += geometry::hex8_volume(d.mesh->element_coordinates(e));
+  return v;
+}
+
+// The mesh both services get, its counts and digest: what the physics section names.
+void complete_domain(DomainSection& d) {
+  d.volume = gel_volume(d);
+  if (!d.mesh)
+    d.mesh = std::make_shared<const geometry::HexMesh>(geometry::make_box_mesh(
+        geometry::Vec3::Zero(), geometry::Vec3(d.size[0], d.size[1], d.size[2]), d.divisions));
+  d.node_count = d.mesh->node_count();
+  d.element_count = d.mesh->element_count();
+  std::string bytes;
+  google::protobuf::io::StringOutputStream stream(&bytes);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.SetSerializationDeterministic(true);
+  protocol::to_proto(*d.mesh).SerializeToCodedStream(&coded);
+  coded.Trim();
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  for (unsigned char ch : bytes) h = (h ^ ch) * 1099511628211ull;
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  d.mesh_digest = text;
 }
 
 // How many growth steps the schedule has (fixed) or at most has (published), as a double: a
@@ -691,8 +793,7 @@ double step_count(const RunSection& run) {
 // (µm³; 1 ml = 1e12 µm³), as growth_model.cpp computes it.
 double seeded_fragments(const RunConfig& c) {
   if (c.growth.fragment_count() > 0) return c.growth.fragment_count();
-  const auto& s = c.domain.size;
-  return std::round(c.growth.seeding_density_per_ml() * s[0] * s[1] * s[2] / 1e12);
+  return std::round(c.growth.seeding_density_per_ml() * gel_volume(c.domain) / 1e12);
 }
 
 // Counts that come from several values at once; each problem names the value to change.
@@ -700,7 +801,8 @@ void check_resource_limits(Reader& in, const YAML::Node& root, const RunConfig& 
   const YAML::Node run = child_of(root, "run");
   const double elements = double(element_count(c.domain));
   if (elements > double(protocol::kMaxElements))
-    in.fail("domain.divisions", child_of(child_of(root, "domain"), "divisions"),
+    in.fail(c.domain.mesh_file.empty() ? "domain.divisions" : "domain.mesh",
+            child_of(child_of(root, "domain"), c.domain.mesh_file.empty() ? "divisions" : "mesh"),
             count_text(elements) + " elements, over the limit of " + count_text(double(protocol::kMaxElements)) +
                 " (memory estimate: " +
                 protocol::describe(protocol::estimate_memory(node_count(c.domain), element_count(c.domain), 0)) + ")");
@@ -819,6 +921,46 @@ const char* kind_name(v1::BoundaryKind k) {
   }
 }
 
+// The domain as the user gave it (the resolved config): the box's size and divisions or the
+// mesh file, and the boundary preset or map.
+void emit_domain_as_given(YAML::Emitter& out, const DomainSection& d) {
+  out << YAML::BeginMap;
+  if (d.mesh_file.empty()) {
+    out << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double s : d.size) out << format_double(s);
+    out << YAML::EndSeq;
+    out << YAML::Key << "divisions" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int n : d.divisions) out << n;
+    out << YAML::EndSeq;
+  } else {
+    out << YAML::Key << "mesh" << YAML::Value << YAML::DoubleQuoted << d.mesh_file;
+  }
+  out << YAML::Key << "boundary" << YAML::Value;
+  if (d.boundary != "explicit") {
+    out << d.boundary;
+  } else {
+    out << YAML::BeginMap;
+    for (const auto& face : d.mesh_file.empty() ? kFaceNames : face_set_names(d))
+      out << YAML::Key << face << YAML::Value << kind_name(d.faces.at(face));
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+}
+
+// The domain as the physics sees it: the mesh by its content (counts and digest of the Mesh
+// message) and every face set's kind, so the built-in box and a file holding the same box are
+// the same physics (and the same run id).
+void emit_domain_physics(YAML::Emitter& out, const DomainSection& d) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "mesh" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "nodes" << YAML::Value << d.node_count;
+  out << YAML::Key << "elements" << YAML::Value << d.element_count;
+  out << YAML::Key << "digest" << YAML::Value << d.mesh_digest << YAML::EndMap;
+  out << YAML::Key << "boundary" << YAML::Value << YAML::BeginMap;
+  for (const auto& [face, kind] : d.faces) out << YAML::Key << face << YAML::Value << kind_name(kind);
+  out << YAML::EndMap << YAML::EndMap;
+}
+
 void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_output) {
   out << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
   if (with_output)
@@ -833,23 +975,9 @@ void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_outpu
     out << YAML::Key << "trace" << YAML::Value << c.run.trace;
   }
   out << YAML::EndMap;
-  out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (double s : c.domain.size) out << format_double(s);
-  out << YAML::EndSeq;
-  out << YAML::Key << "divisions" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (int n : c.domain.divisions) out << n;
-  out << YAML::EndSeq;
-  out << YAML::Key << "boundary" << YAML::Value;
-  if (c.domain.boundary != "explicit") {
-    out << c.domain.boundary;
-  } else {
-    out << YAML::BeginMap;
-    for (const auto& face : kFaceNames)
-      out << YAML::Key << face << YAML::Value << kind_name(c.domain.faces.at(face));
-    out << YAML::EndMap;
-  }
-  out << YAML::EndMap;
+  out << YAML::Key << "domain" << YAML::Value;
+  if (with_output) emit_domain_as_given(out, c.domain);
+  else emit_domain_physics(out, c.domain);
 }
 
 std::string emit(const RunConfig& c, bool full) {
@@ -931,7 +1059,7 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   c.coupling = protocol::with_defaults<v1::CouplingSettings>();
   if (in.check_keys(root, "", {"run", "domain", "density_scale", "coupling", "growth", "mechanics"})) {
     read_run(in, root["run"], c.run);
-    read_domain(in, root["domain"], c.domain);
+    read_domain(in, root["domain"], c.domain, path);
     if (present(root["density_scale"]))
       in.read_message(root["density_scale"], "density_scale", &c.density_scale);
     if (present(root["coupling"])) in.read_message(root["coupling"], "coupling", &c.coupling);
@@ -942,6 +1070,7 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   }
   if (!in.problems().empty()) throw ConfigError(in.problems());
 
+  complete_domain(c.domain);
   *c.growth.mutable_density_scale() = c.density_scale;
   *c.mechanics.mutable_active_stress()->mutable_density_scale() = c.density_scale;
   return c;

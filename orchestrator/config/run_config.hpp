@@ -10,10 +10,12 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "geometry/hex_mesh.hpp"
 #include "protocol/envelope.hpp"
 #include "protocol/transport.hpp"
 
@@ -65,8 +67,15 @@ struct RunSection {
 struct DomainSection {
   std::array<double, 3> size{10250, 2750, 1500};  // µm, the 1/8 symmetry model
   std::array<int, 3> divisions{28, 7, 4};
+  std::string mesh_file;  // domain.mesh: a .feb or .msh file (absolute), instead of size/divisions
   std::string boundary = "LAC";                   // preset name, or "explicit"
-  std::map<std::string, v1::BoundaryKind> faces;  // resolved kind of all six faces
+  std::map<std::string, v1::BoundaryKind> faces;  // resolved kind of every face set
+  // Of the mesh either way (filled by load_config): what the physics, the run id and the resource
+  // checks use, so a file holding the built-in box is the same run as the box.
+  std::uint64_t node_count = 0, element_count = 0;
+  double volume = 0;        // µm³
+  std::string mesh_digest;  // FNV-1a 64 of the Mesh message sent to the services, 16 hex digits
+  std::shared_ptr<const geometry::HexMesh> mesh;  // the mesh itself, read or built once
 };
 
 struct RunConfig {

@@ -7,6 +7,7 @@
 namespace angio::orchestrator {
 
 geometry::HexMesh make_domain_mesh(const DomainSection& domain) {
+  if (domain.mesh) return *domain.mesh;  // load_config read the file or built the box
   return geometry::make_box_mesh(geometry::Vec3::Zero(),
                                  geometry::Vec3(domain.size[0], domain.size[1], domain.size[2]),
                                  domain.divisions);

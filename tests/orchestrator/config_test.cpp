@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "geometry/hex_mesh.hpp"
 #include "orchestrator/config/run_config.hpp"
 #include "protocol/defaults.hpp"
 #include "protocol/transport.hpp"
@@ -15,6 +16,41 @@ namespace fs = std::filesystem;
 using namespace angio::orchestrator;
 
 namespace {
+
+// The box [0,2]×[0,1]×[0,1] in 2×1×1 hex8 as FEBio 4.0, with the six faces of the built-in box
+// (text), and a variant with only x_min and a two-plane set "corner" (only_x_min).
+struct HexMeshText {
+  std::string text, only_x_min;
+};
+
+HexMeshText box_feb() {
+  const angio::geometry::HexMesh m =
+      angio::geometry::make_box_mesh(angio::geometry::Vec3::Zero(), angio::geometry::Vec3(2, 1, 1), {2, 1, 1});
+  std::ostringstream head;
+  head << "<febio_spec version=\"4.0\">\n<Mesh>\n<Nodes>\n";
+  for (std::size_t n = 0; n < m.nodes.size(); ++n)
+    head << "<node id=\"" << n + 1 << "\">" << m.nodes[n][0] << "," << m.nodes[n][1] << "," << m.nodes[n][2] << "</node>\n";
+  head << "</Nodes>\n<Elements type=\"hex8\">\n";
+  for (std::size_t e = 0; e < m.elements.size(); ++e) {
+    head << "<elem id=\"" << e + 1 << "\">";
+    for (int a = 0; a < 8; ++a) head << (a ? "," : "") << m.elements[e][a] + 1;
+    head << "</elem>\n";
+  }
+  head << "</Elements>\n";
+  auto surface = [&](const std::string& name, const std::vector<const angio::geometry::FaceSet*>& sets) {
+    std::ostringstream s;
+    s << "<Surface name=\"" << name << "\">\n";
+    int id = 0;
+    for (const auto* f : sets)
+      for (const auto& q : f->quads) s << "<quad4 id=\"" << ++id << "\">" << q[0] + 1 << "," << q[1] + 1 << "," << q[2] + 1 << "," << q[3] + 1 << "</quad4>\n";
+    s << "</Surface>\n";
+    return s.str();
+  };
+  std::string all = head.str(), some = head.str();
+  for (const auto& f : m.face_sets) all += surface(f.name, {&f});
+  some += surface("x_min", {m.find_face_set("x_min")}) + surface("corner", {m.find_face_set("x_max"), m.find_face_set("y_max")});
+  return {all + "</Mesh>\n</febio_spec>\n", some + "</Mesh>\n</febio_spec>\n"};
+}
 
 class ConfigTest : public ::testing::Test {
  protected:
@@ -144,6 +180,40 @@ TEST_F(ConfigTest, TraceModesAndTheirMistakes) {
   ASSERT_EQ(p.size(), 1u);
   EXPECT_NE(p[0].find("run.checkpoint_interval"), std::string::npos) << p[0];
   EXPECT_NE(p[0].find("needs a trace"), std::string::npos) << p[0];
+}
+
+// domain.mesh: a file instead of size/divisions, its face sets as the boundary's names.
+TEST_F(ConfigTest, MeshFileAndItsFaceSets) {
+  const HexMeshText box = box_feb();
+  std::ofstream(dir_ / "box.feb") << box.text;
+  const RunConfig c = load("domain: {mesh: box.feb, boundary: LAC}\n");
+  EXPECT_EQ(c.domain.mesh_file, (dir_ / "box.feb").string());  // relative to the config's folder
+  EXPECT_EQ(c.domain.element_count, 2u);
+  EXPECT_EQ(c.domain.faces.at("x_min"), v1::FIXED);
+  // The physics section names the mesh by content: the built-in box of the same shape agrees.
+  const RunConfig same = load("domain: {size: [2, 1, 1], divisions: [2, 1, 1], boundary: LAC}\n");
+  EXPECT_EQ(c.domain.mesh_digest, same.domain.mesh_digest);
+  EXPECT_EQ(physics_yaml(c), physics_yaml(same));
+  EXPECT_EQ(make_run_id(c), make_run_id(same));
+  EXPECT_NE(resolved_yaml(c), resolved_yaml(same));  // the resolved config says where it came from
+
+  auto p = problems("domain: {mesh: box.feb, size: [1, 1, 1]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("domain.size: not with domain.mesh"), std::string::npos) << p[0];
+  p = problems("domain: {mesh: box.feb, boundary: {x_min: fixed, top: free}}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("domain.boundary.top: not a face set of the mesh file; its face sets: x_min, x_max"),
+            std::string::npos) << p[0];
+  std::ofstream(dir_ / "two.feb") << box.only_x_min;
+  p = problems("domain: {mesh: two.feb, boundary: SAC}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("the preset 'SAC' needs a face set 'x_max'"), std::string::npos) << p[0];
+  p = problems("domain: {mesh: two.feb, boundary: {corner: symmetry}}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("domain.boundary.corner: a symmetry face set must lie in a plane"), std::string::npos) << p[0];
+  p = problems("domain: {mesh: nowhere.msh}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("domain.mesh: " + (dir_ / "nowhere.msh").string() + ": cannot open"), std::string::npos) << p[0];
 }
 
 TEST_F(ConfigTest, YamlSyntaxErrorHasItsPosition) {

@@ -88,6 +88,15 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
   set_tests_properties(ParaViewFullGelFigure PROPERTIES LABELS "e2e;paraview" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "skipped")
 endif()
 
+# The built-in box and the same box from .feb (4.0, 2.5) and .msh files: identical traces.
+if(TARGET angio-growth AND TARGET angio-mechanics)
+  add_test(NAME MeshImport.SameRunAsTheBuiltInBox
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mesh_import_test.py
+           angio_run=$<TARGET_FILE:angio-run> angio_trace=$<TARGET_FILE:angio-trace>
+           configs=${PROJECT_SOURCE_DIR}/configs box_mesh=${PROJECT_SOURCE_DIR}/tools/box_mesh.py)
+  set_tests_properties(MeshImport.SameRunAsTheBuiltInBox PROPERTIES LABELS e2e TIMEOUT 300)
+endif()
+
 # docs/model.md names every parameter the config accepts (issue 15).
 add_test(NAME ModelDocCoversEveryParameter COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/model_doc_test.py
          angio_run=$<TARGET_FILE:angio-run> model=${PROJECT_SOURCE_DIR}/docs/model.md)
