@@ -82,7 +82,7 @@ install(DIRECTORY ${PROJECT_BINARY_DIR}/python/angiocosim DESTINATION ${CMAKE_IN
         FILES_MATCHING PATTERN "*.py")
 install(PROGRAMS tools/plot_run.py tools/study.py tools/calibrate.py tools/convergence_report.py
                  tools/reference_profile.py tools/fuzz_configs.py tools/stability_map_plot.py tools/symmetry_report.py
-                 tools/square_gel_mirror_check.py tools/full_gel_figure.py
+                 tools/square_gel_mirror_check.py tools/full_gel_figure.py tools/box_mesh.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/tools)
 install(DIRECTORY tools/angio_study DESTINATION ${CMAKE_INSTALL_DATADIR}/angiocosim/tools
         FILES_MATCHING PATTERN "*.py" PATTERN "Snakefile")

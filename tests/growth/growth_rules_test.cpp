@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <numbers>
 #include <cstdio>
 
@@ -249,6 +251,87 @@ TEST(GrowthBoundaries, MeshBoundaryOnADeformedMesh) {
   const Vec3 x = net.points[net.tips[0].point];
   EXPECT_EQ(net.tips[0].state, TipState::StoppedAtWall);
   EXPECT_NEAR(x(0) - 0.2 * x(2), 1000.0, 1e-9);
+}
+
+// The box of BoundaryCase with its reference geometry bent by `map` (a mesh file's tilted or
+// curved face: the growth rules take the face normal from the mesh, not from an axis).
+std::unique_ptr<GrowthModel> bent_box_model(BoundaryKind x_max_kind, const std::function<Vec3(const Vec3&)>& map,
+                                            const Vec3& u) {
+  geometry::HexMesh mesh = geometry::make_box_mesh(Vec3(0, 0, 0), Vec3(1000, 1000, 1000), {3, 3, 3});
+  for (Vec3& x : mesh.nodes) x = map(x);
+  auto kinds = test::all_faces(BoundaryKind::Construct);
+  kinds["x_max"] = x_max_kind;
+  auto m = std::make_unique<GrowthModel>(mesh, kinds, test::quiet_parameters(), 1);
+  m->ecm().set_fibrils(test::uniform_fibrils(m->mesh().node_count(), u));
+  return m;
+}
+
+// On the x_max face of the bent box: located in the last element layer with ξ_x = +1.
+void expect_on_x_max_face(const GrowthModel& m, const Vec3& x) {
+  const auto at = m.locator().locate(x);
+  ASSERT_TRUE(at.has_value()) << x.transpose();
+  EXPECT_EQ(at->element % 3, 2u) << "in the last layer along x";
+  EXPECT_NEAR(at->xi(0), 1.0, 1e-8) << x.transpose();
+}
+
+TEST(GrowthBoundaries, ConstructBoundaryOnATiltedReferenceFace) {
+  // x_max is the plane x − 0.2 z = 1000 of the reference mesh: Eq. (5) with its own normal.
+  const Vec3 u = Vec3(1, 0.3, 0.2).normalized();
+  auto owner = bent_box_model(BoundaryKind::Construct, [](const Vec3& x) { return Vec3(x(0) + 0.2 * x(2), x(1), x(2)); }, u);
+  GrowthModel& m = *owner;
+  const Vec3 a(940, 400, 450), start = a + 42.2 * u;
+  m.add_fragment(a, start, false);
+  m.grow(0, 3.0);
+  const double length = 0.6 * (boltzmann(3.0) - boltzmann(0));
+  const Vec3 n = Vec3(1, 0, -0.2).normalized();
+  const double inside = (1000.0 / Vec3(1, 0, -0.2).norm() - n.dot(start)) / n.dot(u);
+  ASSERT_GT(inside, 0);
+  ASSERT_LT(inside, length);
+  const Vec3 vo = (length - inside) * u;
+  const Vec3 expected = start + inside * u + (vo - vo.dot(n) * n);
+  const Vec3 x = m.network().points[m.network().tips[0].point];
+  EXPECT_EQ(m.network().tips[0].state, TipState::Active);
+  EXPECT_NEAR(x(0) - 0.2 * x(2), 1000.0, 1e-9);
+  EXPECT_LT((x - expected).norm(), 1e-9);
+}
+
+// x_max bulges out by up to 150 µm in y (a parabola, zero at y = 0 and 1000), interior nodes in
+// proportion: a curved wall made of the elements' bilinear faces.
+Vec3 bulge(const Vec3& x) {
+  const double s = (x(1) - 500) / 500;
+  return Vec3(x(0) * (1 + 0.15 * (1 - s * s)), x(1), x(2));
+}
+
+TEST(GrowthBoundaries, MeshBoundaryStopsOnACurvedFace) {
+  const Vec3 u = Vec3(1, 0.3, 0.2).normalized();
+  auto owner = bent_box_model(BoundaryKind::Mesh, bulge, u);
+  GrowthModel& m = *owner;
+  const Vec3 a(1000, 400, 450), start = a + 42.2 * u;
+  m.add_fragment(a, start, false);
+  m.grow(0, 3.0);
+  const Tip& tip = m.network().tips[0];
+  EXPECT_EQ(tip.state, TipState::StoppedAtWall);
+  const Vec3 x = m.network().points[tip.point];
+  expect_on_x_max_face(m, x);
+  EXPECT_LT((x - start).cross(u).norm(), 1e-9 * (x - start).norm()) << "cut on the straight path";
+  EXPECT_GT(x(0), 1000.0) << "beyond the flat box: on the bulge";
+}
+
+TEST(GrowthBoundaries, ConstructBoundaryFollowsACurvedFace) {
+  const Vec3 u = Vec3(1, 0.3, 0.2).normalized();
+  auto owner = bent_box_model(BoundaryKind::Construct, bulge, u);
+  GrowthModel& m = *owner;
+  const Vec3 a(1000, 400, 450);
+  m.add_fragment(a, a + 42.2 * u, false);
+  m.grow(0, 3.0);
+  const Vec3 x1 = m.network().points[m.network().tips[0].point];
+  EXPECT_EQ(m.network().tips[0].state, TipState::Active);
+  expect_on_x_max_face(m, x1);
+  m.grow(3.0, 3.5);  // keeps growing along the face, staying on it
+  const Vec3 x2 = m.network().points[m.network().tips[0].point];
+  EXPECT_EQ(m.network().tips[0].state, TipState::Active);
+  EXPECT_GT((x2 - x1).norm(), 1.0);
+  expect_on_x_max_face(m, x2);
 }
 
 }  // namespace
