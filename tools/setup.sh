@@ -11,6 +11,7 @@ packages=(
   libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libsuitesparse-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev zlib1g-dev libtinyxml2-dev
+  libopenblas0-serial  # CHOLMOD's dense kernels: becomes the libblas.so.3 / liblapack.so.3 alternative
   python3 python3-matplotlib python3-numpy python3-yaml python3-scipy python3-protobuf python3-vtk9 ccache
   snakemake  # runs studies (tools/study.py); the default test suite runs studies
 )

@@ -4,6 +4,7 @@
 // surface entities in a physical surface become that surface's face set, named by
 // $PhysicalNames (or "surface_TAG" when unnamed). Other sections are skipped. gmsh's hexahedron
 // node order is VTK's.
+#include <cctype>
 #include <charconv>
 #include <fstream>
 #include <map>

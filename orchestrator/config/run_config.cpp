@@ -502,11 +502,9 @@ void read_boundary_map(Reader& in, const YAML::Node& b, DomainSection& domain) {
   }
 }
 
+// Without a boundary key the default preset (set by read_domain) stands.
 void read_boundary(Reader& in, const YAML::Node& b, DomainSection& domain) {
-  if (!b) {
-    if (!domain.mesh_file.empty()) domain.faces = boundary_preset(domain.boundary);
-    return;
-  }
+  if (!b) return;
   if (b.IsMap()) return read_boundary_map(in, b, domain);
   const std::string name = b.Scalar();
   try {
