@@ -1,10 +1,8 @@
 # The paper's parameter sensitivity study (Edgar et al. 2015, Fig. 9): the three sprout-stress
 # parameters (a, b, N) and four material coefficients (E_M, E_fib, E_vess, τ) one at a time at
 # −50, −25, +25 and +50 % of their configs/lac.yaml values, three seeds each (the paired seeds of
-# the mesh study), on the LAC baseline. 29 cases × 3 seeds = 87 LAC runs: 75 of ≈100 s on one
-# core each (50 min at -j 2), and the 12 N runs of ≈20 min each (N off the even integers has no
-# far-field σ_A: docs/validation.md, "The paper's sensitivity study"). Without N:
-#   tools/study.py configs/studies/paper_sensitivity.yaml -j 2 --cases 'baseline;a*;b*;E_*;tau*'
+# the mesh study), on the LAC baseline. 29 cases × 3 seeds = 87 LAC runs, one core each: 72 min
+# at -j 2 here (≈100 s per run, 160–340 s for the N runs):
 #   tools/study.py configs/studies/paper_sensitivity.yaml -j 2
 #   tools/study.py configs/studies/paper_sensitivity.yaml --slurm -j 87 --partition PART
 # Writes runs/studies/paper_sensitivity/{summary.md, sensitivity.png} (docs/validation.md).
