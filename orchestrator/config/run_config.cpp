@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -130,8 +131,23 @@ class Reader {
     return true;
   }
 
+  // path.key, with a key that is not a plain word (a mutilated file's "  - 4 boundary: ...")
+  // quoted, escaped and cut to 60 characters, so the message stays one readable line.
   static std::string child(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
+    return path.empty() ? printable_key(key) : path + "." + printable_key(key);
+  }
+  static std::string printable_key(const std::string& key) {
+    const bool plain = !key.empty() && std::all_of(key.begin(), key.end(), [](unsigned char c) {
+      return std::isalnum(c) || c == '_' || c == '-';
+    });
+    if (plain) return key;
+    std::string out = "\"";
+    for (unsigned char c : key.substr(0, 60)) {
+      if (c == '"' || c == '\\') out += '\\', out += static_cast<char>(c);
+      else if (c < 0x20 || c == 0x7f) out += "\\x" + std::string(1, "0123456789abcdef"[c >> 4]) + "0123456789abcdef"[c & 15];
+      else out += static_cast<char>(c);
+    }
+    return out + (key.size() > 60 ? "...\"" : "\"");
   }
 
   std::optional<double> number(const YAML::Node& node, const std::string& path,
@@ -486,7 +502,7 @@ void read_boundary_map(Reader& in, const YAML::Node& b, DomainSection& domain) {
   for (const auto& face : names) domain.faces[face] = v1::FREE;
   for (auto it = b.begin(); it != b.end(); ++it) {
     const std::string face = it->first.Scalar();
-    const std::string path = "domain.boundary." + face;
+    const std::string path = Reader::child("domain.boundary", face);
     if (std::find(names.begin(), names.end(), face) == names.end()) {
       in.fail(path, it->first, std::string(domain.mesh_file.empty() ? "not a face of the box" : "not a face set of the mesh file") +
                                    "; its face sets: " + joined(names));

@@ -127,6 +127,15 @@ TEST_F(ConfigTest, UnknownKeyNamesLineColumnAndAllowedKeys) {
   EXPECT_NE(p[0].find("branch_rate"), std::string::npos);
 }
 
+TEST_F(ConfigTest, AKeyThatIsNoWordIsQuotedOnOneLine) {
+  // What a mangled file makes a key (found by tools/fuzz_configs.py): quoted and escaped, so the
+  // message still reads FILE:LINE:COL: "KEY": ...
+  const auto p = problems("\"  - 4 boundary:\\tLAC\": 1\ndomain: {boundary: {\"x min\": fixed}}\n");
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_NE(p[0].find(":1:1: \"  - 4 boundary:\\x09LAC\": unknown key; allowed: run, "), std::string::npos) << p[0];
+  EXPECT_NE(p[1].find("domain.boundary.\"x min\": not a face of the box"), std::string::npos) << p[1];
+}
+
 TEST_F(ConfigTest, WrongTypeIsReported) {
   const auto p = problems("run:\n  seed: many\n");
   ASSERT_EQ(p.size(), 1u);
