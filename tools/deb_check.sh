@@ -6,6 +6,9 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
+# CPack's DEB generator with SHLIBDEPS needs file(1) and dpkg-shlibdeps (dpkg-dev); a minimal
+# Debian has neither.
+"$here/tools/apt_ensure.sh" deb file dpkg-dev
 (cd "$build" && cpack -G DEB >cpack.log 2>&1) || { cat "$build/cpack.log" >&2; echo "deb: cpack failed" >&2; exit 1; }
 deb="$(ls -t "$build"/angiocosim_*.deb | head -n 1)"
 echo "deb: built $(basename "$deb") ($(du -h "$deb" | cut -f1))" >&2
