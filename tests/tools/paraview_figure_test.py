@@ -8,6 +8,7 @@ PNG has the requested size and shows a gel (not a blank view). Skipped with the 
 pvbatch or xvfb-run is missing (tools/paraview_check.sh installs them and runs this test).
 
   paraview_figure_test.py angio_run=BUILD/bin/angio-run configs=configs figure=tools/full_gel_figure.py"""
+import importlib.util
 import json
 import os
 import shutil
@@ -22,11 +23,16 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from vtk_reader_test import MESH_CELL, MESH_POINT, VESSEL_CELL  # noqa: E402  the promised arrays
 
 ARGS = {}
+# pvbatch runs Debian's python3 with python3-paraview's module, which conflicts with python3-vtk9
+# (the default suite's reader): a machine set up by tools/setup.sh has pvbatch but not the module.
 MISSING = [tool for tool in ("pvbatch", "xvfb-run") if shutil.which(tool) is None]
+if importlib.util.find_spec("paraview") is None:
+    MISSING.append("python3-paraview")
 
 
 @unittest.skipIf(MISSING, f"{' and '.join(MISSING)} not installed (tools/paraview_check.sh installs "
-                          "paraview, python3-paraview and xvfb)")
+                          "paraview, python3-paraview and xvfb for its run; python3-paraview and python3-vtk9 "
+                          "exclude each other in Debian 12)")
 class ParaViewDrawsTheFullGel(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
