@@ -351,6 +351,16 @@ std::vector<std::string> split_path(const std::string& path) {
   return parts;
 }
 
+// `--set domain.mesh=F` on a box config swaps the mesh: the file's domain.size and
+// domain.divisions go (the file gives the shape), unless they were set on the command line too,
+// which is then the contradiction the reader reports.
+void drop_box_for_overridden_mesh(YAML::Node& root, const std::set<std::string>& overridden) {
+  if (!overridden.count("domain.mesh") || !root["domain"].IsMap()) return;
+  YAML::Node domain = root["domain"];
+  for (const char* key : {"size", "divisions"})
+    if (!overridden.count(std::string("domain.") + key)) domain.remove(key);
+}
+
 // Applies "a.b.c=value" to the tree; the value is parsed as YAML (so lists and numbers work).
 void apply_override(YAML::Node& root, const std::string& text, std::set<std::string>& paths,
                     std::vector<std::string>& problems) {
@@ -1062,6 +1072,7 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   if (root.IsMap())
     for (const auto& o : options.overrides) apply_override(root, o, overridden, override_problems);
   if (!override_problems.empty()) throw ConfigError(override_problems);
+  drop_box_for_overridden_mesh(root, overridden);
 
   Reader in(path, overridden);
   RunConfig c;

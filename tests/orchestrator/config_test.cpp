@@ -220,6 +220,12 @@ TEST_F(ConfigTest, MeshFileAndItsFaceSets) {
   p = problems("domain: {mesh: two.feb, boundary: {corner: symmetry}}\n");
   ASSERT_EQ(p.size(), 1u);
   EXPECT_NE(p[0].find("domain.boundary.corner: a symmetry face set must lie in a plane"), std::string::npos) << p[0];
+  // --set domain.mesh swaps the box of a config for the file; with --set divisions too it is refused.
+  const RunConfig swapped = load("domain: {size: [9, 9, 9], divisions: [3, 3, 3], boundary: LAC}\n", {"domain.mesh=box.feb"});
+  EXPECT_EQ(swapped.domain.mesh_digest, c.domain.mesh_digest);
+  p = problems("domain: {size: [9, 9, 9], boundary: LAC}\n", {"domain.mesh=box.feb", "domain.divisions=[2,1,1]"});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("domain.divisions: not with domain.mesh"), std::string::npos) << p[0];
   p = problems("domain: {mesh: nowhere.msh}\n");
   ASSERT_EQ(p.size(), 1u);
   EXPECT_NE(p[0].find("domain.mesh: " + (dir_ / "nowhere.msh").string() + ": cannot open"), std::string::npos) << p[0];
