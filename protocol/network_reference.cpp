@@ -2,13 +2,12 @@
 
 #include <stdexcept>
 
+#include "protocol/checkpoint_blob.hpp"
+
 namespace angio::protocol {
 
 std::uint64_t network_digest(const v1::VesselNetwork& network) {
-  const std::string bytes = network.SerializeAsString();
-  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 offset basis and prime
-  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ULL;
-  return h;
+  return checkpoint::fnv1a64(network.SerializeAsString());
 }
 
 v1::NetworkReference network_reference(const v1::VesselNetwork& network, const std::string& file) {

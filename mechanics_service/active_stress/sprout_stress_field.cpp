@@ -84,9 +84,9 @@ struct IntegerLaw {
 // ln x for x in [1e-300, 1], branch free like exp_clamped (std::log does not vectorise).
 // x = 2^e·f with f in [√½, √2); ln f = 2 atanh(s), s = (f − 1)/(f + 1), |s| ≤ 0.172, by its odd
 // series to s^21 (truncation < 1e-17); e ln 2 in two parts; the integer e becomes a double by the
-// shift trick of exp_clamped. Against std::log over 1e7 points of [1e-300, 1]: ≤ 4.8e-16
-// relative; e^(m ln x) against std::pow(x, m), m ∈ [0.5, 1.5]: ≤ 6e-14 (the largest at x ≈
-// 1e-290, where m ln x is large), 1e-15 for x > 1e-10.
+// shift trick of exp_clamped. The kept check is the exact sum against brute force with std::pow
+// at N = 3.5 (ActiveStressIndex, 1e-12); a one-off comparison when it was written gave ≤ 4.8e-16
+// relative against std::log over 1e7 points of [1e-300, 1] and ≤ 1e-15 for the power (x > 1e-10).
 [[gnu::always_inline]] inline double log_unit(double x) {
   constexpr double kShift = 6755399441055744.0;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;
@@ -444,8 +444,7 @@ struct SproutStressField::Impl {
   std::array<int, 3> n{1, 1, 1};
   std::vector<std::size_t> cell_start;  // size cells + 1
   bool far = false;
-  int far_m = 0;                     // degree of the angular weight polynomial
-  bool exact_weight = false;         // the polynomial is cos^N(ψ/2) itself (even integer N)
+  int far_m = 0;                       // degree of the angular weight polynomial
   std::vector<double> angular_weight;  // its coefficients c_0..c_far_m
   std::vector<Monomial> monomials;
   std::vector<CellAggregate> cells;  // far field, N/2 ≥ 2 (scalar path)
@@ -515,7 +514,7 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
   // The far field's angular weight: exact for an even integer N ≤ 8, a Chebyshev interpolant
   // of degree clamp(⌈N/2⌉, 4, 8) for any other N ≤ 16 (exact to rounding for even N ≤ 16);
   // beyond N = 16 the fan is too narrow for degree 8 and every cell is summed exactly.
-  exact_weight = integer_m >= 0;
+  const bool exact_weight = integer_m >= 0;  // the polynomial is cos^N(ψ/2) itself
   far = p.far_field && half_n <= kMaxFarHalfExponent;
   far_m = !far ? 0 : exact_weight ? integer_m
                    : std::clamp(static_cast<int>(std::ceil(half_n)), 4, kMaxFarDegree);

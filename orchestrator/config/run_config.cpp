@@ -21,10 +21,8 @@
 #include <set>
 #include <sstream>
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include "geometry/mesh_files/mesh_file.hpp"
+#include "protocol/checkpoint_blob.hpp"
 #include "protocol/mesh_codec.hpp"
 #include "orchestrator/config/yaml_document.hpp"
 #include "protocol/backend_properties.hpp"
@@ -71,6 +69,13 @@ bool hidden(const pb::FieldDescriptor* f) { return protocol::parameter_spec(*f).
 // mechanics.backend_properties: a YAML map on the wire as sorted name/value pairs.
 bool is_backend_properties(const pb::FieldDescriptor* f) {
   return f->message_type() == v1::BackendProperty::descriptor();
+}
+
+// 16 hex digits: how run ids and mesh digests print a 64-bit hash.
+std::string hex16(std::uint64_t h) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
 }
 
 std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
@@ -425,13 +430,10 @@ void read_word(Reader& in, const YAML::Node& node, const char* key,
   const std::string path = std::string("run.") + key;
   if (auto n = node[key]) {
     if (auto v = in.text(n, path)) {
-      if (std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        in.fail(path, n, "unknown value '" + *v + "'; allowed: " + list);
-      } else {
+      if (std::find(allowed.begin(), allowed.end(), *v) == allowed.end())
+        in.fail(path, n, "unknown value '" + *v + "'; allowed: " + join(allowed));
+      else
         out = *v;
-      }
     }
   }
 }
@@ -484,11 +486,7 @@ std::vector<std::string> face_set_names(const DomainSection& domain) {
   return names;
 }
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out.empty() ? "(none)" : out;
-}
+std::string joined(const std::vector<std::string>& names) { return names.empty() ? "(none)" : join(names); }
 
 // domain.mesh: read the file now, so a bad mesh is reported with the config's other problems and
 // before any service starts. Relative paths are the config file's folder's.
@@ -785,25 +783,12 @@ double gel_volume(const DomainSection& d) {
   return v;
 }
 
-// The mesh both services get, its counts and digest: what the physics section names.
+// The mesh both services get and its digest: what the physics section names.
 void complete_domain(DomainSection& d) {
-  d.volume = gel_volume(d);
   if (!d.mesh)
     d.mesh = std::make_shared<const geometry::HexMesh>(geometry::make_box_mesh(
         geometry::Vec3::Zero(), geometry::Vec3(d.size[0], d.size[1], d.size[2]), d.divisions));
-  d.node_count = d.mesh->node_count();
-  d.element_count = d.mesh->element_count();
-  std::string bytes;
-  google::protobuf::io::StringOutputStream stream(&bytes);
-  google::protobuf::io::CodedOutputStream coded(&stream);
-  coded.SetSerializationDeterministic(true);
-  protocol::to_proto(*d.mesh).SerializeToCodedStream(&coded);
-  coded.Trim();
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
-  for (unsigned char ch : bytes) h = (h ^ ch) * 1099511628211ull;
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  d.mesh_digest = text;
+  d.mesh_digest = hex16(checkpoint::fnv1a64(protocol::to_proto(*d.mesh).SerializeAsString()));  // no maps: deterministic
 }
 
 // How many growth steps the schedule has (fixed) or at most has (published), as a double: a
@@ -977,8 +962,8 @@ void emit_domain_as_given(YAML::Emitter& out, const DomainSection& d) {
 void emit_domain_physics(YAML::Emitter& out, const DomainSection& d) {
   out << YAML::BeginMap;
   out << YAML::Key << "mesh" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "nodes" << YAML::Value << d.node_count;
-  out << YAML::Key << "elements" << YAML::Value << d.element_count;
+  out << YAML::Key << "nodes" << YAML::Value << node_count(d);
+  out << YAML::Key << "elements" << YAML::Value << element_count(d);
   out << YAML::Key << "digest" << YAML::Value << d.mesh_digest << YAML::EndMap;
   out << YAML::Key << "boundary" << YAML::Value << YAML::BeginMap;
   for (const auto& [face, kind] : d.faces) out << YAML::Key << face << YAML::Value << kind_name(kind);
@@ -1111,15 +1096,6 @@ std::string memory_estimate(const RunConfig& config) {
 std::string resolved_yaml(const RunConfig& config) { return emit(config, true); }
 std::string physics_yaml(const RunConfig& config) { return emit(config, false); }
 
-std::string make_run_id(const RunConfig& config) {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
-  for (unsigned char ch : physics_yaml(config)) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  char buffer[17];
-  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
-  return buffer;
-}
+std::string make_run_id(const RunConfig& config) { return hex16(checkpoint::fnv1a64(physics_yaml(config))); }
 
 }  // namespace angio::orchestrator

@@ -70,12 +70,10 @@ struct DomainSection {
   std::string mesh_file;  // domain.mesh: a .feb or .msh file (absolute), instead of size/divisions
   std::string boundary = "LAC";                   // preset name, or "explicit"
   std::map<std::string, v1::BoundaryKind> faces;  // resolved kind of every face set
-  // Of the mesh either way (filled by load_config): what the physics, the run id and the resource
-  // checks use, so a file holding the built-in box is the same run as the box.
-  std::uint64_t node_count = 0, element_count = 0;
-  double volume = 0;        // µm³
+  // Filled by load_config either way: the mesh itself (read or built once) and its digest, which
+  // the physics section and the run id use, so a file holding the built-in box is the same run.
+  std::shared_ptr<const geometry::HexMesh> mesh;
   std::string mesh_digest;  // FNV-1a 64 of the Mesh message sent to the services, 16 hex digits
-  std::shared_ptr<const geometry::HexMesh> mesh;  // the mesh itself, read or built once
 };
 
 struct RunConfig {

@@ -197,7 +197,7 @@ TEST_F(ConfigTest, MeshFileAndItsFaceSets) {
   std::ofstream(dir_ / "box.feb") << box.text;
   const RunConfig c = load("domain: {mesh: box.feb, boundary: LAC}\n");
   EXPECT_EQ(c.domain.mesh_file, (dir_ / "box.feb").string());  // relative to the config's folder
-  EXPECT_EQ(c.domain.element_count, 2u);
+  EXPECT_EQ(c.domain.mesh->element_count(), 2u);
   EXPECT_EQ(c.domain.faces.at("x_min"), v1::FIXED);
   // The physics section names the mesh by content: the built-in box of the same shape agrees.
   const RunConfig same = load("domain: {size: [2, 1, 1], divisions: [2, 1, 1], boundary: LAC}\n");

@@ -5,7 +5,8 @@ tools/full_gel_figure.py: the reader finds every frame, ends at the run's end ti
 arrays docs/orchestrator.md promises; the mirrored gel has 8× the cells and the vessels 8× the
 segments of the 1/8 model, its bounds are the box doubled across the three max faces, and the
 PNG has the requested size and shows a gel (not a blank view). Skipped with the reason where
-pvbatch or xvfb-run is missing (tools/paraview_check.sh installs them and runs this test).
+pvbatch, xvfb-run or the ParaView Python module is missing (tools/paraview_check.sh installs them
+and runs this test).
 
   paraview_figure_test.py angio_run=BUILD/bin/angio-run configs=configs figure=tools/full_gel_figure.py"""
 import importlib.util
@@ -20,7 +21,7 @@ import unittest
 import matplotlib.image
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from vtk_reader_test import MESH_CELL, MESH_POINT, VESSEL_CELL  # noqa: E402  the promised arrays
+from vtk_reader_test import MESH_CELL, MESH_POINT, VESSEL_CELL, run_small  # noqa: E402  the promised arrays
 
 ARGS = {}
 # pvbatch runs Debian's python3 with python3-paraview's module, which conflicts with python3-vtk9
@@ -38,10 +39,7 @@ class ParaViewDrawsTheFullGel(unittest.TestCase):
     def setUpClass(cls):
         cls.dir = tempfile.mkdtemp(prefix="angio-paraview-")
         cls.run_dir = os.path.join(cls.dir, "run")
-        subprocess.run([ARGS["angio_run"], os.path.join(ARGS["configs"], "small.yaml"), "-q",
-                        "--set", f"run.output_dir={cls.run_dir}"], check=True)
-        with open(os.path.join(cls.run_dir, "summary.json")) as f:
-            cls.summary = json.load(f)
+        cls.summary = run_small(ARGS["angio_run"], ARGS["configs"], cls.run_dir)
         with open(os.path.join(cls.run_dir, "config.yaml")) as f:
             import yaml
             cls.size = yaml.safe_load(f)["domain"]["size"]

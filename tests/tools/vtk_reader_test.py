@@ -42,6 +42,16 @@ def read(path, reader_class):
     return reader.GetOutput()
 
 
+def run_small(angio_run, configs, run_dir, *sets):
+    """configs/small.yaml run into run_dir with extra --set KEY=VALUE; its summary.json."""
+    command = [angio_run, os.path.join(configs, "small.yaml"), "-q", "--set", f"run.output_dir={run_dir}"]
+    for s in sets:
+        command += ["--set", s]
+    subprocess.run(command, check=True)
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        return json.load(f)
+
+
 def arrays(data):
     return {data.GetArray(i).GetName(): vtk_to_numpy(data.GetArray(i)) for i in range(data.GetNumberOfArrays())}
 
@@ -52,10 +62,7 @@ class VtkReadsTheRun(unittest.TestCase):
     def setUpClass(cls):
         cls.dir = tempfile.mkdtemp(prefix="angio-vtk-")
         cls.run_dir = os.path.join(cls.dir, "run")
-        subprocess.run([ARGS["angio_run"], os.path.join(ARGS["configs"], "small.yaml"), "-q",
-                        "--set", f"run.output_dir={cls.run_dir}", "--set", "growth.vessel_radius=4.5"], check=True)
-        with open(os.path.join(cls.run_dir, "summary.json")) as f:
-            cls.summary = json.load(f)
+        cls.summary = run_small(ARGS["angio_run"], ARGS["configs"], cls.run_dir, "growth.vessel_radius=4.5")
 
     @classmethod
     def tearDownClass(cls):
