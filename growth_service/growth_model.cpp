@@ -22,11 +22,12 @@ constexpr int kMaxBoundaryDepth = 3;  // face, edge, corner
 Vec3 swap_xy(const Vec3& v) { return {v(1), v(0), v(2)}; }
 
 // image[j] = the node at node j's position with x and y swapped. Positions are matched on a grid
-// of 1e-9 of the mesh's extent (and its neighbouring cells, so a point on a cell border is found).
+// of 1e-8 of the mesh's extent (and its neighbouring cells, so a point on a cell border is found):
+// gmsh places a circle's nodes to about 2e-9 of its radius, so a disc's mirror nodes differ by that.
 std::vector<std::uint32_t> xy_mirror_nodes(const geometry::HexMesh& mesh) {
   Vec3 lo = mesh.nodes.front(), hi = lo;
   for (const auto& x : mesh.nodes) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
-  const double cell = 1e-9 * (hi - lo).maxCoeff();
+  const double cell = 1e-8 * (hi - lo).maxCoeff();
   auto key = [&](const Vec3& x) {
     return std::array<long long, 3>{std::llround(x(0) / cell), std::llround(x(1) / cell), std::llround(x(2) / cell)};
   };

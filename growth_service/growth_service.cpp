@@ -75,7 +75,8 @@ std::map<std::string, BoundaryKind> boundary_from_proto(
     switch (bc.kind()) {
       case v1::FREE: k = BoundaryKind::Construct; break;
       case v1::SYMMETRY:
-      case v1::FIXED: k = BoundaryKind::Mesh; break;
+      case v1::FIXED:
+      case v1::DISPLACED: k = BoundaryKind::Mesh; break;
       default: invalid("init.boundary['" + bc.face_set() + "'].kind: FREE, SYMMETRY or FIXED");  // checked above
     }
     kinds.emplace(bc.face_set(), k);

@@ -98,7 +98,6 @@ std::string growth_reply_problem(const v1::GrowthReply& reply, std::size_t nodes
 std::string mechanics_reply_problem(const v1::MechanicsReply& reply, std::size_t nodes, std::size_t elements,
                                     double residual_tolerance) {
   const v1::Kinematics& k = reply.kinematics();
-  const v1::Contraction& c = reply.contraction();
   return first_of(
       [&] { return size_problem(k.displacement_size(), nodes, 3, "kinematics.displacement", false); },
       [&] { return size_problem(k.displacement_increment_size(), nodes, 3, "kinematics.displacement_increment", false); },
@@ -116,9 +115,6 @@ std::string mechanics_reply_problem(const v1::MechanicsReply& reply, std::size_t
                                 "an element with J <= 0 is inverted"); },
       [&] { return first_misfit(reply.active_stress_magnitude(), "active_stress_magnitude",
                                 [](double s) { return s >= 0; }, "a norm is >= 0"); },
-      [&] { return non_finite(c.exx(), "contraction.exx"); },
-      [&] { return non_finite(c.eyy(), "contraction.eyy"); },
-      [&] { return non_finite(c.ezz(), "contraction.ezz"); },
       [&] { return solver_report_problem(reply.report(), residual_tolerance); });
 }
 

@@ -19,10 +19,10 @@ The calibration file (paths relative to it):
   seeds: {first: 1, count: 5}
   set: {mechanics.viscoelastic.time_scheme: physical, mechanics.backend_properties.threads: 1}
   parameter: mechanics.active_stress.magnitude
-  target: {metric: contraction.eyy, value: 0.36}
+  target: {metric: probes.eyy, value: 0.36}
   start: [3.72e-12, 1.116e-11]      # the first two iterates
   max_iterations: 8
-  report: [contraction.eyy, contraction.ezz, contraction.exx]
+  report: [probes.eyy, probes.ezz, probes.exx]
   predict: {UNC: ../unc.yaml, SAC: ../sac.yaml}    # scenes run with the calibrated value
   keep: summary
   resources: {runtime: 60, mem_mb: 2000, threads: 1}
@@ -170,9 +170,9 @@ def calibrate(cal, out, passthrough):
 def report_case(out, case, metrics):
     seeds = {m: per_seed(out, case, m) for m in metrics}
     rows = {m: analysis.band(list(v.values())) for m, v in seeds.items() if v}
-    if "contraction.eyy" in seeds and "contraction.ezz" in seeds:
-        pairs = [seeds["contraction.ezz"][s] / seeds["contraction.eyy"][s] for s in seeds["contraction.eyy"]
-                 if s in seeds["contraction.ezz"] and seeds["contraction.eyy"][s]]
+    if "probes.eyy" in seeds and "probes.ezz" in seeds:
+        pairs = [seeds["probes.ezz"][s] / seeds["probes.eyy"][s] for s in seeds["probes.eyy"]
+                 if s in seeds["probes.ezz"] and seeds["probes.eyy"][s]]
         if pairs:  # SAC clamps y: ε_yy = 0, no ratio
             rows["ezz/eyy"] = analysis.band(pairs)
     return rows
@@ -258,7 +258,7 @@ def plot_predictions(out, scenes):
         return
     fig, (ax1, ax2) = pyplot.subplots(1, 2, figsize=(11, 4))
     names = list(scenes)
-    for k, axis in enumerate(("contraction.exx", "contraction.eyy", "contraction.ezz")):
+    for k, axis in enumerate(("probes.exx", "probes.eyy", "probes.ezz")):
         means = [scenes[s]["metrics"].get(axis, {}).get("mean", float("nan")) for s in names]
         errs = [(lambda b: (b["ci95"][1] - b["mean"]) if b else 0)(scenes[s]["metrics"].get(axis)) for s in names]
         ax1.bar([i + 0.27 * (k - 1) for i in range(len(names))], means, 0.27, yerr=errs, capsize=3,

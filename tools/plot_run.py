@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Plots of angio-run run directories, one or several overlaid (seeds, or UNC / LAC / SAC):
-contraction, tips and stress sprouts, mean φ, Newton iterations and wall seconds per step against
+the dimensionless probes (a box's contraction), tips and stress sprouts, mean φ, Newton iterations and wall seconds per step against
 time (stats.csv), and the last step's vessel alignment next to the random-3D-network reference
 (fraction cos θ1 − cos θ2 in bin [θ1, θ2], model.md §7; from summary.json).
 
@@ -24,7 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-PANELS = [("contraction", ["eyy", "ezz", "exx"], "contraction (> 0: shrinking)"),
+PANELS = [("probes", None, "dimensionless probes (contraction > 0: shrinking)"),  # None: the run's own
           ("network", ["tips", "stress_sprouts"], "count"),
           ("phi", ["phi"], "mean vessel volume fraction φ"),
           ("newton", ["newton_iterations"], "Newton iterations per step"),
@@ -55,7 +55,18 @@ def read_run(path):
         with open(summary_path) as f:
             summary = json.load(f)
     status = summary.get("status", "?") if summary else ("running or killed" if path.endswith(".partial") else "no summary")
-    return {"path": path, "stats": stats, "summary": summary, "status": status}
+    return {"path": path, "stats": stats, "summary": summary, "status": status, "probes": strain_probes(path, header)}
+
+
+def strain_probes(path, header):
+    """The run's dimensionless probe columns (strain, contraction: a box's eyy, ezz, exx), from
+    stats.csv's CSVW sidecar; without one, the box's."""
+    meta_path = os.path.join(path, "stats.csv-metadata.json")
+    if not os.path.exists(meta_path):
+        return [k for k in ("eyy", "ezz", "exx") if k in header]
+    with open(meta_path) as f:
+        columns = json.load(f)["tableSchema"]["columns"]
+    return [c["name"] for c in columns if c.get("dc:description", "").startswith("probe:") and c.get("unit") == "1"]
 
 
 def random_network_histogram(bin_width):
@@ -76,7 +87,7 @@ def plot(runs, labels, out, band):
     fig, axes = plt.subplots(2, 3, figsize=(15, 8))
     axes = axes.ravel()
     for ax, (name, keys, ylabel) in zip(axes, PANELS):
-        for key in keys:
+        for key in keys or list(dict.fromkeys(k for r in runs for k in r["probes"])):
             if not all(key in r["stats"] for r in runs):
                 continue
             if band and len(runs) > 1:

@@ -129,7 +129,7 @@ def oat_metrics(study):
     design = study["design"]
     if not design or design["kind"] != "one_at_a_time":
         return []
-    return design["metrics"] or [m for m in study["metrics"] if m.startswith("contraction.")] or study["metrics"]
+    return design["metrics"] or [m for m in study["metrics"] if m.startswith("probes.")] or study["metrics"]
 
 
 def chosen_cases(patterns, cases, reference, plans):

@@ -15,6 +15,7 @@
 
 #include <omp.h>
 
+#include "geometry/probes.hpp"
 #include "mechanics_service/backend/finite_strain_backend.hpp"
 #include "mechanics_service/fe/sprout_field_source.hpp"
 #include "lac_bench_setup.hpp"
@@ -31,6 +32,7 @@ struct Run {
   MechanicsResult r;
   double seconds;
   double cpu_seconds;  // process CPU time over all threads: the figure that load does not inflate
+  double eyy = 0, ezz = 0;  // the box's contraction, as angio-run's probes read it
 };
 
 Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_points = 320,
@@ -61,6 +63,8 @@ Run run(std::array<int, 3> n, std::size_t ns, double cutoff, std::size_t fibre_p
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   if (!out.r.report.converged) std::printf("  (did not converge: %s)\n", out.r.report.message.c_str());
+  const auto c = angio::geometry::box_contraction(lac(n).mesh, out.r.displacement);
+  out.eyy = c[1], out.ezz = c[2];
   return out;
 }
 
@@ -186,8 +190,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < x.r.displacement.size(); ++i)
       du = std::max(du, std::abs(x.r.displacement[i] - ref.r.displacement[i]));
     std::printf("| %s | %s | %.6e | %.6e | %.2e | %.2e | %.3f | %.3f | %llu |\n",
-                rc == 0 ? "none" : std::to_string(int(rc)).c_str(), ff ? (fast ? "on, 625 µm / opening 2" : "on") : "off", x.r.contraction.eyy,
-                x.r.contraction.ezz, du / umax, std::abs(x.r.contraction.eyy / ref.r.contraction.eyy - 1),
+                rc == 0 ? "none" : std::to_string(int(rc)).c_str(), ff ? (fast ? "on, 625 µm / opening 2" : "on") : "off", x.eyy,
+                x.ezz, du / umax, std::abs(x.eyy / ref.eyy - 1),
                 x.r.times.active_stress, x.seconds, static_cast<unsigned long long>(x.r.report.sprout_pairs));
     std::fflush(stdout);
   }
@@ -197,7 +201,7 @@ int main(int argc, char** argv) {
   std::printf("| rule points | eyy | ezz | assembly (s) | total (s) |\n|---|---|---|---|---|\n");
   for (std::size_t q : {80u, 320u, 1280u}) {
     const Run x = run({28, 7, 4}, 5000, 0, q);
-    std::printf("| %zu | %.6e | %.6e | %.3f | %.3f |\n", q, x.r.contraction.eyy, x.r.contraction.ezz,
+    std::printf("| %zu | %.6e | %.6e | %.3f | %.3f |\n", q, x.eyy, x.ezz,
                 x.r.times.assembly, x.seconds);
     std::fflush(stdout);
   }

@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/probes.hpp"
+
 #include "fe_helpers.hpp"
 #include "handler_helpers.hpp"
 #include "mechanics_service/fe/sprout_field_source.hpp"
@@ -101,6 +103,7 @@ Outcome drive(const Cell& c) {
   const v1::Envelope init = init_envelope(c);
   const std::size_t nodes = std::size_t(init.init().mesh().node_coordinates_size() / 3);
   const std::size_t elements = std::size_t(init.init().mesh().hex_connectivity_size() / 8);
+  const geometry::HexMesh mesh = protocol::from_proto(init.init().mesh());
   Outcome o;
   std::string where = "Init";
   auto answer = [&](const v1::Envelope& request) -> bool {
@@ -125,7 +128,7 @@ Outcome drive(const Cell& c) {
       o.detail = where + ": a converged reply with " + problem;
       return false;
     }
-    o.eyy = rep.contraction().eyy();
+    o.eyy = geometry::box_contraction(mesh, rep.kinematics().displacement())[1];
     o.iterations += int(rep.report().newton_iterations());
     o.cutbacks += int(rep.report().cutbacks());
     o.min_jacobian = std::isnan(o.min_jacobian) ? rep.report().min_jacobian()

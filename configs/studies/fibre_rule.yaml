@@ -4,7 +4,7 @@
 #   tools/study.py configs/studies/fibre_rule.yaml -j 2
 base: ../lac.yaml
 seeds: {first: 1, count: 5}
-metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts, wall_time_s.mechanics_compute]
+metrics: [probes.eyy, probes.ezz, counts.stress_sprouts, wall_time_s.mechanics_compute]
 set:
   mechanics.backend_properties.threads: 1
 keep: summary

@@ -8,7 +8,7 @@
 base: ../lac.yaml
 seeds: {first: 1, count: 5}
 reference: mesh=28x7x4
-metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts, mean_phi, wall_time_s.total]
+metrics: [probes.eyy, probes.ezz, counts.stress_sprouts, mean_phi, wall_time_s.total]
 set:
   mechanics.viscoelastic.time_scheme: physical  # converged in time at one solve per step
   mechanics.backend_properties.threads: 1       # one core per run: runs are the parallel unit

@@ -8,7 +8,7 @@
 # Writes runs/studies/paper_sensitivity/{summary.md, sensitivity.png} (docs/validation.md).
 base: ../lac.yaml
 seeds: [1, 2, 3]
-metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts, mean_phi]
+metrics: [probes.eyy, probes.ezz, counts.stress_sprouts, mean_phi]
 set:
   mechanics.backend_properties.threads: 1   # one core per run: runs are the parallel unit
   run.checkpoint_interval: 5                # a killed or requeued run resumes from here
@@ -26,4 +26,4 @@ design:
   one_at_a_time:
     vary: [a, b, N, E_M, E_fib, E_vess, tau]
     fractions: [-0.5, -0.25, 0.25, 0.5]
-    metrics: [contraction.eyy, contraction.ezz]
+    metrics: [probes.eyy, probes.ezz]

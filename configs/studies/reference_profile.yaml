@@ -5,7 +5,7 @@
 #   tools/reference_profile.py           (runs these through tools/study.py, then table + figure)
 base: ../lac_angiofe2015.yaml
 seeds: [1, 2, 3, 4, 5]
-metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts]
+metrics: [probes.eyy, probes.ezz, counts.stress_sprouts]
 reference: profile
 set: {run.end_time: 3.78044602085296, run.output_interval: 100}
 cases:

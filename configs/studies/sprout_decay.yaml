@@ -3,7 +3,7 @@
 #   tools/study.py configs/studies/sprout_decay.yaml -j 2          (9 LAC runs, ≈5 min on 2 cores)
 base: ../lac.yaml
 seeds: [1, 2, 3]
-metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts]
+metrics: [probes.eyy, probes.ezz, counts.stress_sprouts]
 set: {mechanics.backend_properties.threads: 1}
 parameters: {b: mechanics.active_stress.decay}
 design:

@@ -7,7 +7,7 @@
 #       --markdown docs/data/square_gel_symmetry.md --png docs/img/square_gel_symmetry.png
 base: ../square_gel.yaml
 seeds: {first: 1, count: 10}
-metrics: [contraction.ezz, counts.segments, counts.total_length_um]
+metrics: [probes.ezz, counts.segments, counts.total_length_um]
 keep: all                      # the report reads each run's last vessel frame
 resources: {runtime: 60, mem_mb: 3000, threads: 1}
 cases:                         # growth alone has no backend threads to set

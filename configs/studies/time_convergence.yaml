@@ -7,7 +7,7 @@
 #       --png docs/img/time_convergence.png --markdown runs/studies/time_convergence/convergence.md
 base: ../lac.yaml
 seeds: {first: 1, count: 5}
-metrics: [contraction.eyy, contraction.ezz, counts.stress_sprouts, wall_time_s.total]
+metrics: [probes.eyy, probes.ezz, counts.stress_sprouts, wall_time_s.total]
 set:
   mechanics.backend_properties.threads: 1
   run.checkpoint_interval: 5

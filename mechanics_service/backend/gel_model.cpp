@@ -92,24 +92,6 @@ std::vector<Sprout> unit_sprouts(std::vector<Sprout> sprouts) {
   return sprouts;
 }
 
-// Where each axis's contraction is read (model.md §1): the node nearest to the point where the
-// symmetry planes (max faces) meet the free face (min face), e.g. ε_xx at (x_min, y_max, z_max).
-void find_contraction_points(const geometry::HexMesh& mesh, std::array<std::uint32_t, 3>& node,
-                             std::array<double, 3>& length) {
-  Eigen::Vector3d lo = mesh.nodes[0], hi = lo;
-  for (const auto& x : mesh.nodes) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
-  for (int axis = 0; axis < 3; ++axis) {
-    Eigen::Vector3d target = hi;
-    target(axis) = lo(axis);
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t n = 0; n < mesh.node_count(); ++n) {
-      const double d = (mesh.nodes[n] - target).squaredNorm();
-      if (d < best) best = d, node[axis] = std::uint32_t(n);
-    }
-    length[axis] = hi(axis) - lo(axis);
-  }
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -176,7 +158,6 @@ GelModel::GelModel(const MechanicsSetup& setup, const MechanicsParameters& p) : 
   tangent_ = std::make_unique<ReducedTangent>(mesh, *constraints_);
   linear_ = std::make_unique<LinearSolver>(p.solver.linear_solver);
   u_.assign(3 * mesh.node_count(), 0.0);
-  find_contraction_points(mesh, contraction_node_, contraction_length_);
 }
 
 SolveLoads GelModel::prepare_loads(const MechanicsLoads& loads) const {
@@ -269,10 +250,6 @@ void GelModel::outputs(const SolveLoads& loads, const LinearisedActiveStress* fi
   out.element_jacobian = element_centre_jacobian(mesh, ref, u_);
   out.element_active_stress.assign(mesh.element_count(), 0.0);
   if (field) element_active_stress(loads, field->field(), out);
-  for (int axis = 0; axis < 3; ++axis) {
-    const double v = u_[3 * contraction_node_[axis] + axis] / contraction_length_[axis];
-    (axis == 0 ? out.contraction.exx : axis == 1 ? out.contraction.eyy : out.contraction.ezz) = v;
-  }
 }
 
 // ‖S(t) s_ρ σ_A‖ at each element centre of the committed state, ρ the mean of the corner values.

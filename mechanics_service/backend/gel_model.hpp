@@ -96,9 +96,6 @@ class GelModel {
   std::unique_ptr<LinearSolver> linear_;  // kept across solves: the pattern never changes
   std::vector<double> u_;                 // committed total displacement
   std::uint64_t solves_ = 0;
-  // Contraction points (model.md §1): where the symmetry planes (max faces) meet a free face.
-  std::array<std::uint32_t, 3> contraction_node_{};
-  std::array<double, 3> contraction_length_{};
 };
 
 // Wall seconds since t0 (the PhaseTimes).

@@ -122,10 +122,6 @@ struct SolverReport {
   double active_stress_linearisation_error = 0;
 };
 
-struct Contraction {  // model.md §1, positive when a free face moves towards its symmetry plane
-  double exx = 0, eyy = 0, ezz = 0;
-};
-
 struct PhaseTimes {  // seconds
   double active_stress = 0, assembly = 0, factorisation = 0, linear_solve = 0, total = 0;
 };
@@ -141,7 +137,6 @@ struct MechanicsResult {
   // S(t) s_ρ σ_A at the centre (Eq. 12); empty otherwise.
   std::vector<double> element_cauchy_stress;
   SolverReport report;
-  Contraction contraction;
   PhaseTimes times;
 };
 

@@ -25,11 +25,19 @@ DirichletConstraints::DirichletConstraints(const geometry::HexMesh& mesh,
         fixed[3 * n + set->normal_axis] = true;
     }
   }
+  // A value on a dof a symmetry or fixed face holds at 0, or two values on one dof, would be
+  // one constraint silently winning over the other: refused.
+  std::vector<bool> held_at_zero = fixed, valued(ndof, false);
   for (const auto& p : prescribed) {
     if (p.node >= mesh.node_count() || p.component < 0 || p.component > 2)
       throw std::invalid_argument("boundary: prescribed displacement on a missing node/component");
-    fixed[3 * p.node + p.component] = true;
-    value_[3 * p.node + p.component] = p.value;
+    const std::size_t d = 3 * p.node + std::size_t(p.component);
+    if ((held_at_zero[d] && p.value != 0) || (valued[d] && value_[d] != p.value))
+      throw std::invalid_argument("boundary: node " + std::to_string(p.node) + " component " + std::to_string(p.component) +
+                                  " is held at " + std::to_string(value_[d]) + " by one face set and displaced by " +
+                                  std::to_string(p.value) + " by another");
+    fixed[d] = valued[d] = true;
+    value_[d] = p.value;
   }
   free_index_.assign(ndof, -1);
   for (std::size_t d = 0; d < ndof; ++d)

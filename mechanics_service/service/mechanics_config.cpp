@@ -104,6 +104,11 @@ MechanicsSetup setup_from_proto(const v1::Init& init) {
       case v1::FREE: k = FaceConstraint::free; break;
       case v1::SYMMETRY: k = FaceConstraint::symmetry; break;
       case v1::FIXED: k = FaceConstraint::fixed; break;
+      case v1::DISPLACED:  // held at its displacement: every component prescribed (not "fixed" at 0)
+        k = FaceConstraint::free;
+        for (auto n : s.mesh.find_face_set(bc.face_set())->nodes)
+          for (int c = 0; c < 3; ++c) s.prescribed.push_back({n, c, bc.displacement(c)});
+        break;
       default:
         throw ProtocolError(v1::INVALID_ARGUMENT, "boundary: face set '" + bc.face_set() + "' has no kind");
     }

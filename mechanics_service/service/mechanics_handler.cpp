@@ -135,9 +135,6 @@ v1::Envelope MechanicsHandler::solve(const v1::MechanicsSolve& in, std::uint32_t
   k->mutable_deformation_gradient()->Add(r.deformation_gradient.begin(), r.deformation_gradient.end());
   k->mutable_jacobian()->Add(r.jacobian.begin(), r.jacobian.end());
   to_proto(r.report, *m->mutable_report());
-  m->mutable_contraction()->set_exx(r.contraction.exx);
-  m->mutable_contraction()->set_eyy(r.contraction.eyy);
-  m->mutable_contraction()->set_ezz(r.contraction.ezz);
   m->mutable_active_stress_magnitude()->Add(r.element_active_stress.begin(), r.element_active_stress.end());
   m->mutable_element_jacobian()->Add(r.element_jacobian.begin(), r.element_jacobian.end());
   m->mutable_element_cauchy_stress()->Add(r.element_cauchy_stress.begin(), r.element_cauchy_stress.end());

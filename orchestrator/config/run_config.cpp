@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "geometry/mesh_files/mesh_file.hpp"
+#include "geometry/probes.hpp"
 #include "protocol/checkpoint_blob.hpp"
 #include "protocol/mesh_codec.hpp"
 #include "orchestrator/config/yaml_document.hpp"
@@ -507,6 +508,7 @@ void read_boundary_map(Reader& in, const YAML::Node& b, DomainSection& domain) {
   const std::vector<std::string> names = face_set_names(domain);
   domain.boundary = "explicit";
   domain.faces.clear();
+  domain.displacement.clear();
   for (const auto& face : names) domain.faces[face] = v1::FREE;
   for (auto it = b.begin(); it != b.end(); ++it) {
     const std::string face = it->first.Scalar();
@@ -516,13 +518,24 @@ void read_boundary_map(Reader& in, const YAML::Node& b, DomainSection& domain) {
                                    "; its face sets: " + joined(names));
       continue;
     }
+    if (it->second.IsMap()) {  // {displacement: [ux, uy, uz]}: moved there and held
+      if (!in.check_keys(it->second, path, {"displacement"}) || !it->second["displacement"]) {
+        if (!it->second["displacement"]) in.fail(path, it->second, "a map here is {displacement: [ux, uy, uz]} (µm)");
+        continue;
+      }
+      if (auto v = in.numbers(it->second["displacement"], path + ".displacement", 3)) {
+        domain.faces[face] = v1::DISPLACED;
+        domain.displacement[face] = {(*v)[0], (*v)[1], (*v)[2]};
+      }
+      continue;
+    }
     auto kind = in.text(it->second, path);
     if (!kind) continue;
     const std::string k = lower(*kind);
     if (k == "free") domain.faces[face] = v1::FREE;
     else if (k == "symmetry") domain.faces[face] = v1::SYMMETRY;
     else if (k == "fixed") domain.faces[face] = v1::FIXED;
-    else in.fail(path, it->second, "unknown kind '" + *kind + "'; allowed: free, symmetry, fixed");
+    else in.fail(path, it->second, "unknown kind '" + *kind + "'; allowed: free, symmetry, fixed, or {displacement: [ux, uy, uz]}");
   }
 }
 
@@ -583,6 +596,89 @@ void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain, cons
   if (node["mesh"] && !domain.mesh) return;  // the file's problem is reported; nothing to check against
   read_boundary(in, node["boundary"], domain);
   check_face_sets(in, node, domain);
+}
+
+// --- probes (geometry/probes.hpp) ---------------------------------------------------------------
+
+// A probe's point: [x, y, z] in µm (reference coordinates) or the name of a face set.
+std::optional<geometry::ProbePoint> read_probe_point(Reader& in, const YAML::Node& n, const std::string& path) {
+  if (n.IsScalar()) return geometry::ProbePoint{geometry::Vec3::Zero(), n.Scalar()};
+  auto v = in.numbers(n, path, 3);
+  if (!v) return std::nullopt;
+  return geometry::ProbePoint{geometry::Vec3((*v)[0], (*v)[1], (*v)[2]), ""};
+}
+
+// NAME: {KIND: WHERE[, direction: [dx, dy, dz]]}, WHERE one point for displacement, [a, b] else.
+std::optional<geometry::ProbeSpec> read_probe(Reader& in, const std::string& name, const YAML::Node& n,
+                                              const std::string& path) {
+  if (!in.check_keys(n, path, {"displacement", "distance", "strain", "contraction", "direction"})) return std::nullopt;
+  geometry::ProbeSpec spec;
+  spec.name = name;
+  int kinds = 0;
+  YAML::Node where;
+  for (auto it = n.begin(); it != n.end(); ++it)
+    if (auto k = geometry::probe_kind_from_name(it->first.Scalar())) spec.kind = *k, where = it->second, ++kinds;
+  if (kinds != 1) {
+    in.fail(path, n, "needs exactly one of displacement, distance, strain, contraction");
+    return std::nullopt;
+  }
+  const std::string wpath = path + "." + geometry::probe_kind_name(spec.kind);
+  if (spec.kind == geometry::ProbeKind::Displacement) {
+    auto a = read_probe_point(in, where, wpath);
+    if (!a) return std::nullopt;
+    spec.a = *a;
+  } else {
+    if (!where.IsSequence() || where.size() != 2) {
+      in.fail(wpath, where, "must be a list of two points, each [x, y, z] or a face set name");
+      return std::nullopt;
+    }
+    auto a = read_probe_point(in, where[0], wpath + "[0]"), b = read_probe_point(in, where[1], wpath + "[1]");
+    if (!a || !b) return std::nullopt;
+    spec.a = *a, spec.b = *b;
+  }
+  if (auto d = n["direction"]) {
+    if (spec.kind == geometry::ProbeKind::Displacement || spec.kind == geometry::ProbeKind::Distance) {
+      in.fail(path + ".direction", d, "only strain and contraction probes have a direction");
+      return std::nullopt;
+    }
+    auto v = in.numbers(d, path + ".direction", 3);
+    if (!v) return std::nullopt;
+    spec.direction = geometry::Vec3((*v)[0], (*v)[1], (*v)[2]);
+  }
+  return spec;
+}
+
+// The probes: a box's exx, eyy, ezz (model.md §1) and then the config's own, one of which with
+// the same name replaces the default in place. Located on the mesh once it exists (check_probes).
+void read_probes(Reader& in, const YAML::Node& node, std::vector<geometry::ProbeSpec>& probes) {
+  if (!present(node)) return;
+  if (!node.IsMap()) return in.fail("probes", node, "must be a map of probe name: {kind: points}");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = it->first.Scalar(), path = Reader::child("probes", name);
+    if (name.empty() || !std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isalnum(c) || c == '_'; })) {
+      in.fail(path, it->first, "a probe name is letters, digits and _ (it names stats.csv columns)");
+      continue;
+    }
+    if (auto spec = read_probe(in, name, it->second, path)) probes.push_back(*spec);
+  }
+}
+
+void check_probes(Reader& in, const YAML::Node& root, RunConfig& c) {
+  std::vector<geometry::ProbeSpec> probes;
+  if (c.domain.mesh_file.empty() || geometry::box_divisions(*c.domain.mesh)[0] > 0)
+    probes = geometry::box_probes(*c.domain.mesh);
+  for (const auto& own : c.probes) {
+    auto same = std::find_if(probes.begin(), probes.end(), [&](const auto& p) { return p.name == own.name; });
+    if (same != probes.end()) *same = own;
+    else probes.push_back(own);
+  }
+  try {
+    c.probe_set = std::make_shared<const geometry::ProbeSet>(*c.domain.mesh, probes);
+    c.probes = probes;
+  } catch (const geometry::ProbeError& e) {
+    const YAML::Node p = child_of(root, "probes");
+    in.fail(Reader::child("probes", e.probe), p.IsMap() && p[e.probe] ? p[e.probe] : p, e.what());
+  }
 }
 
 bool is_executable(const fs::path& p) {
@@ -926,8 +1022,21 @@ const char* kind_name(v1::BoundaryKind k) {
     case v1::FREE: return "free";
     case v1::SYMMETRY: return "symmetry";
     case v1::FIXED: return "fixed";
+    case v1::DISPLACED: return "displaced";
     default: return "unspecified";
   }
+}
+
+// A face's kind as the config writes it: a word, or {displacement: [ux, uy, uz]}.
+void emit_face_kind(YAML::Emitter& out, const DomainSection& d, const std::string& face) {
+  const v1::BoundaryKind kind = d.faces.at(face);
+  if (kind != v1::DISPLACED) {
+    out << kind_name(kind);
+    return;
+  }
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "displacement" << YAML::Value << YAML::BeginSeq;
+  for (double v : d.displacement.at(face)) out << format_double(v);
+  out << YAML::EndSeq << YAML::EndMap;
 }
 
 // The domain as the user gave it (the resolved config): the box's size and divisions or the
@@ -949,8 +1058,10 @@ void emit_domain_as_given(YAML::Emitter& out, const DomainSection& d) {
     out << d.boundary;
   } else {
     out << YAML::BeginMap;
-    for (const auto& face : d.mesh_file.empty() ? kFaceNames : face_set_names(d))
-      out << YAML::Key << face << YAML::Value << kind_name(d.faces.at(face));
+    for (const auto& face : d.mesh_file.empty() ? kFaceNames : face_set_names(d)) {
+      out << YAML::Key << face << YAML::Value;
+      emit_face_kind(out, d, face);
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
@@ -966,8 +1077,45 @@ void emit_domain_physics(YAML::Emitter& out, const DomainSection& d) {
   out << YAML::Key << "elements" << YAML::Value << element_count(d);
   out << YAML::Key << "digest" << YAML::Value << d.mesh_digest << YAML::EndMap;
   out << YAML::Key << "boundary" << YAML::Value << YAML::BeginMap;
-  for (const auto& [face, kind] : d.faces) out << YAML::Key << face << YAML::Value << kind_name(kind);
+  for (const auto& [face, kind] : d.faces) {
+    out << YAML::Key << face << YAML::Value;
+    emit_face_kind(out, d, face);
+  }
   out << YAML::EndMap << YAML::EndMap;
+}
+
+void emit_probe_point(YAML::Emitter& out, const geometry::ProbePoint& p) {
+  if (!p.face_set.empty()) {
+    out << p.face_set;
+    return;
+  }
+  out << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) out << format_double(p.position(i));
+  out << YAML::EndSeq;
+}
+
+// Every probe as load_config reads it back (the box's defaults written out too).
+void emit_probes(YAML::Emitter& out, const std::vector<geometry::ProbeSpec>& probes) {
+  out << YAML::Key << "probes" << YAML::Value << YAML::BeginMap;
+  for (const auto& p : probes) {
+    out << YAML::Key << p.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << geometry::probe_kind_name(p.kind) << YAML::Value;
+    if (p.kind == geometry::ProbeKind::Displacement) {
+      emit_probe_point(out, p.a);
+    } else {
+      out << YAML::BeginSeq;
+      emit_probe_point(out, p.a);
+      emit_probe_point(out, p.b);
+      out << YAML::EndSeq;
+    }
+    if (p.direction) {
+      out << YAML::Key << "direction" << YAML::Value << YAML::BeginSeq;
+      for (int i = 0; i < 3; ++i) out << format_double((*p.direction)(i));
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
 }
 
 void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_output) {
@@ -987,6 +1135,7 @@ void emit_run_and_domain(YAML::Emitter& out, const RunConfig& c, bool with_outpu
   out << YAML::Key << "domain" << YAML::Value;
   if (with_output) emit_domain_as_given(out, c.domain);
   else emit_domain_physics(out, c.domain);
+  emit_probes(out, c.probes);  // in the run id too: they decide what summary.json holds
 }
 
 std::string emit(const RunConfig& c, bool full) {
@@ -1067,9 +1216,10 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   c.mechanics = protocol::default_mechanics_config();
   c.run.output_dir = "runs/" + fs::path(path).stem().string();
   c.coupling = protocol::with_defaults<v1::CouplingSettings>();
-  if (in.check_keys(root, "", {"run", "domain", "density_scale", "coupling", "growth", "mechanics"})) {
+  if (in.check_keys(root, "", {"run", "domain", "probes", "density_scale", "coupling", "growth", "mechanics"})) {
     read_run(in, root["run"], c.run);
     read_domain(in, root["domain"], c.domain, path);
+    read_probes(in, root["probes"], c.probes);
     if (present(root["density_scale"]))
       in.read_message(root["density_scale"], "density_scale", &c.density_scale);
     if (present(root["coupling"])) in.read_message(root["coupling"], "coupling", &c.coupling);
@@ -1081,6 +1231,8 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   if (!in.problems().empty()) throw ConfigError(in.problems());
 
   complete_domain(c.domain);
+  check_probes(in, root, c);
+  if (!in.problems().empty()) throw ConfigError(in.problems());
   *c.growth.mutable_density_scale() = c.density_scale;
   *c.mechanics.mutable_active_stress()->mutable_density_scale() = c.density_scale;
   return c;

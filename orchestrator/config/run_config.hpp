@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "geometry/hex_mesh.hpp"
+#include "geometry/probes.hpp"
 #include "protocol/envelope.hpp"
 #include "protocol/transport.hpp"
 
@@ -70,6 +71,7 @@ struct DomainSection {
   std::string mesh_file;  // domain.mesh: a .feb or .msh file (absolute), instead of size/divisions
   std::string boundary = "LAC";                   // preset name, or "explicit"
   std::map<std::string, v1::BoundaryKind> faces;  // resolved kind of every face set
+  std::map<std::string, std::array<double, 3>> displacement;  // of each DISPLACED face set, µm
   // Filled by load_config either way: the mesh itself (read or built once) and its digest, which
   // the physics section and the run id use, so a file holding the built-in box is the same run.
   std::shared_ptr<const geometry::HexMesh> mesh;
@@ -80,6 +82,10 @@ struct RunConfig {
   std::string source_path;  // the YAML file it came from
   RunSection run;
   DomainSection domain;
+  // What stats.csv and summary.json report per step (geometry/probes.hpp): a box's exx, eyy, ezz
+  // and the config's `probes`, resolved, and located on domain.mesh by load_config.
+  std::vector<geometry::ProbeSpec> probes;
+  std::shared_ptr<const geometry::ProbeSet> probe_set;
   v1::DensityScale density_scale;  // one key, copied into growth and mechanics
   v1::CouplingSettings coupling;   // read by the coupling scheme (orchestrator/coupling/)
   v1::GrowthConfig growth;

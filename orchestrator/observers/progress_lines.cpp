@@ -36,7 +36,7 @@ void ProgressObserver::service_started(const ServiceStart& service) {
 void ProgressObserver::step_completed(const StepResult& result, const StepTimings& timings) {
   if (result.step.kind == StepKind::kFinal) return;
   if (result.step.index == 0) paced_since_ = std::chrono::steady_clock::now();
-  progress_.step(step_stats(result, timings), steps_, eta_seconds(result.step.index));
+  progress_.step(step_stats(result, timings, *probes_), probes_->columns(), steps_, eta_seconds(result.step.index));
   if (verbose_ && progress_.mode() == ProgressMode::kText) print_solves(result);
 }
 

@@ -3,8 +3,10 @@
 // (or JSON event) per step 0 .. N, and how the run ended. A failure is printed in every progress
 // mode, quiet included: it is the one line a user must see.
 #include <chrono>
+#include <memory>
 #include <string>
 
+#include "geometry/probes.hpp"
 #include "orchestrator/observers/run_observer.hpp"
 #include "orchestrator/output/progress.hpp"
 
@@ -13,7 +15,8 @@ namespace angio::orchestrator {
 class ProgressObserver final : public RunObserver {
  public:
   // verbose: in text mode, a line per mechanics solve under its step's line.
-  explicit ProgressObserver(ProgressMode mode, bool verbose = false) : progress_(mode), verbose_(verbose) {}
+  ProgressObserver(ProgressMode mode, std::shared_ptr<const geometry::ProbeSet> probes, bool verbose = false)
+      : progress_(mode), probes_(std::move(probes)), verbose_(verbose) {}
   void run_started(const RunStart& start) override;
   void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
   void service_started(const ServiceStart& service) override;
@@ -28,6 +31,7 @@ class ProgressObserver final : public RunObserver {
   void print_solves(const StepResult& result) const;
 
   Progress progress_;
+  std::shared_ptr<const geometry::ProbeSet> probes_;
   bool verbose_ = false;
   std::uint32_t steps_ = 0;  // N
   std::string final_dir_;

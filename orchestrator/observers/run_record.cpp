@@ -49,7 +49,7 @@ nlohmann::json provenance() {
 nlohmann::json units() {
   return {{"time", "d (days since seeding)"},
           {"length", "µm (total_length_um, stats.csv length)"},
-          {"contraction", "dimensionless, > 0 when the gel shrinks: exx, eyy, ezz as defined in stats.csv-metadata.json"},
+          {"probes", "each probe's unit and meaning as its stats.csv column's in stats.csv-metadata.json (a box's exx, eyy, ezz: contraction, > 0 when the gel shrinks)"},
           {"phi", "vessel volume fraction, dimensionless"},
           {"wall_time_s", "s"},
           {"alignment_histogram", "fraction of the imaged region's vessel length per bin of angle to x"}};
@@ -77,11 +77,28 @@ void RunRecordObserver::run_resumed(const RunStart& start, std::uint32_t) {
 
 void RunRecordObserver::count(const StepResult& result) {
   for (const auto& solve : result.solves) newton_total_ += solve.report().newton_iterations();
-  if (!result.solves.empty()) last_contraction_ = result.solves.back().contraction();
+  if (!result.solves.empty()) {
+    const auto& u = result.solves.back().kinematics().displacement();
+    last_probes_ = config_.probe_set->evaluate(std::vector<double>(u.begin(), u.end()));
+  }
 }
 
 void RunRecordObserver::run_finished(const RunOutcome& outcome) {
   run_dir_.finish(outcome.status, outcome.reason, summary(outcome));
+}
+
+// Each probe's value on the last solve (0 before any): a displacement probe's as {ux, uy, uz}.
+nlohmann::json RunRecordObserver::probe_values() const {
+  const auto& specs = config_.probe_set->specs();
+  std::vector<double> v = last_probes_;
+  v.resize(config_.probe_set->columns().size(), 0.0);
+  nlohmann::json out = nlohmann::json::object();
+  std::size_t i = 0;
+  for (const auto& spec : specs) {
+    if (spec.kind == geometry::ProbeKind::Displacement) out[spec.name] = {{"ux", v[i]}, {"uy", v[i + 1]}, {"uz", v[i + 2]}}, i += 3;
+    else out[spec.name] = v[i++];
+  }
+  return out;
 }
 
 nlohmann::json RunRecordObserver::summary(const RunOutcome& outcome) const {
@@ -96,10 +113,7 @@ nlohmann::json RunRecordObserver::summary(const RunOutcome& outcome) const {
       {"end_time", step_times_.empty() ? 0.0 : step_times_.back()},
       {"last_step", outcome.last_step},
       {"last_request", outcome.last_request},
-      {"contraction",
-       {{"exx", last_contraction_.exx()},
-        {"eyy", last_contraction_.eyy()},
-        {"ezz", last_contraction_.ezz()}}},
+      {"probes", probe_values()},
       {"newton_iterations", newton_total_},
       {"wall_time_s",
        {{"total", outcome.wall},

@@ -29,6 +29,7 @@ class RunRecordObserver final : public RunObserver {
 
  private:
   nlohmann::json summary(const RunOutcome& outcome) const;
+  nlohmann::json probe_values() const;
   void count(const StepResult& result);
 
   RunDirectory& run_dir_;
@@ -37,7 +38,7 @@ class RunRecordObserver final : public RunObserver {
   std::string run_id_;
   std::vector<double> step_times_;
   nlohmann::json services_ = nlohmann::json::object();
-  v1::Contraction last_contraction_;
+  std::vector<double> last_probes_;  // on the last solve's displacement
   std::uint64_t newton_total_ = 0;
 };
 

@@ -2,7 +2,7 @@
 
 namespace angio::orchestrator {
 
-StepStats step_stats(const StepResult& result, const StepTimings& timings) {
+StepStats step_stats(const StepResult& result, const StepTimings& timings, const geometry::ProbeSet& probes) {
   StepStats s;
   s.step = result.step.index;
   s.time = result.step.time_end;
@@ -16,10 +16,10 @@ StepStats step_stats(const StepResult& result, const StepTimings& timings) {
   s.phi = st.mean_phi();
   for (const auto& solve : result.solves) s.newton_iterations += solve.report().newton_iterations();
   if (!result.solves.empty()) {
-    const auto& c = result.solves.back().contraction();
-    s.exx = c.exx();
-    s.eyy = c.eyy();
-    s.ezz = c.ezz();
+    const auto& u = result.solves.back().kinematics().displacement();
+    s.probes = probes.evaluate(std::vector<double>(u.begin(), u.end()));
+  } else {
+    s.probes.assign(probes.columns().size(), 0.0);
   }
   s.growth_compute = timings.growth.compute;
   s.growth_wait = timings.growth.wait;
@@ -31,7 +31,7 @@ StepStats step_stats(const StepResult& result, const StepTimings& timings) {
 
 void StatsObserver::step_completed(const StepResult& result, const StepTimings& timings) {
   if (result.step.kind == StepKind::kFinal) return;
-  table_->add(step_stats(result, timings));
+  table_->add(step_stats(result, timings, *probes_));
 }
 
 }  // namespace angio::orchestrator

@@ -19,9 +19,12 @@ std::string Progress::duration(double seconds) {
   return buffer;
 }
 
-void Progress::step(const StepStats& s, std::uint32_t steps, double eta_seconds) {
+void Progress::step(const StepStats& s, const std::vector<geometry::ProbeColumn>& probes, std::uint32_t steps,
+                    double eta_seconds) {
   if (mode_ == ProgressMode::kQuiet) return;
   if (mode_ == ProgressMode::kJson) {
+    nlohmann::json values = nlohmann::json::object();
+    for (std::size_t i = 0; i < probes.size() && i < s.probes.size(); ++i) values[probes[i].name] = s.probes[i];
     event({{"event", "step"},
            {"step", s.step},
            {"steps", steps},
@@ -29,9 +32,7 @@ void Progress::step(const StepStats& s, std::uint32_t steps, double eta_seconds)
            {"tips", s.tips},
            {"segments", s.segments},
            {"newton_iterations", s.newton_iterations},
-           {"exx", s.exx},
-           {"eyy", s.eyy},
-           {"ezz", s.ezz},
+           {"probes", values},
            {"wall_s", s.wall},
            {"eta_s", eta_seconds}});
     return;

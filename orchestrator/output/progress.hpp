@@ -15,8 +15,9 @@ enum class ProgressMode { kText, kJson, kQuiet };
 class Progress {
  public:
   Progress(ProgressMode mode, std::FILE* out = stderr) : mode_(mode), out_(out) {}
-  // `steps` is N; eta_seconds < 0 = unknown.
-  void step(const StepStats& s, std::uint32_t steps, double eta_seconds);
+  // `steps` is N; eta_seconds < 0 = unknown; `probes` names s.probes.
+  void step(const StepStats& s, const std::vector<geometry::ProbeColumn>& probes, std::uint32_t steps,
+            double eta_seconds);
   void event(const nlohmann::json& event);  // json mode only
   void note(const std::string& text);       // text mode only
   ProgressMode mode() const { return mode_; }

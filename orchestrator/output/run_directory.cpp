@@ -71,14 +71,12 @@ void RunDirectory::finish(const std::string& status, const std::string& reason,
 namespace {
 
 // stats.csv's columns, in order: the one home of their names, types, units and meanings. The
-// header line and the CSVW sidecar (stats.csv-metadata.json) are both made from it.
+// header line and the CSVW sidecar (stats.csv-metadata.json) are both made from it. The run's
+// probe columns go after phi.
 struct StatsColumn {
-  const char* name;
-  const char* datatype;
-  const char* unit;
-  const char* description;
+  std::string name, datatype, unit, description;
 };
-constexpr StatsColumn kStatsColumns[] = {
+const StatsColumn kLeadingColumns[] = {
     {"step", "integer", "1", "growth step n (0: the initial state)"},
     {"time", "double", "d", "end time t_n of the step, days since seeding"},
     {"tips", "integer", "1", "active growing tips"},
@@ -88,9 +86,8 @@ constexpr StatsColumn kStatsColumns[] = {
     {"branch_points", "integer", "1", "branch points"},
     {"anastomoses", "integer", "1", "anastomoses"},
     {"phi", "double", "1", "mean vessel volume fraction φ over the elements"},
-    {"exx", "double", "1", "contraction along x: u_x(0, Y, Z)/X, > 0 when the gel shrinks"},
-    {"eyy", "double", "1", "contraction along y: u_y(X, 0, Z)/Y, > 0 when the gel shrinks"},
-    {"ezz", "double", "1", "contraction along z: u_z(X, Y, 0)/Z, > 0 when the gel shrinks"},
+};
+const StatsColumn kTrailingColumns[] = {
     {"newton_iterations", "integer", "1", "Newton iterations of the step's solves"},
     {"growth_compute_s", "double", "s", "growth service compute time of the step"},
     {"growth_wait_s", "double", "s", "time the orchestrator waited for growth (compute + transfer)"},
@@ -99,11 +96,18 @@ constexpr StatsColumn kStatsColumns[] = {
     {"wall_s", "double", "s", "wall time of the whole step"},
 };
 
+std::vector<StatsColumn> stats_columns(const std::vector<geometry::ProbeColumn>& probes) {
+  std::vector<StatsColumn> all(std::begin(kLeadingColumns), std::end(kLeadingColumns));
+  for (const auto& p : probes) all.push_back({p.name, "double", p.unit, "probe: " + p.description});
+  all.insert(all.end(), std::begin(kTrailingColumns), std::end(kTrailingColumns));
+  return all;
+}
+
 // W3C "CSV on the Web" metadata next to the table: pandas, R and CSVW tools read the units and
 // meanings from it, and the CSV itself stays a plain table.
-void write_stats_metadata(const std::string& csv_path) {
+void write_stats_metadata(const std::string& csv_path, const std::vector<StatsColumn>& all) {
   nlohmann::json columns = nlohmann::json::array();
-  for (const auto& c : kStatsColumns)
+  for (const auto& c : all)
     columns.push_back({{"name", c.name}, {"titles", c.name}, {"datatype", c.datatype}, {"unit", c.unit},
                        {"dc:description", c.description}});
   const nlohmann::json meta{{"@context", "http://www.w3.org/ns/csvw"},
@@ -115,30 +119,30 @@ void write_stats_metadata(const std::string& csv_path) {
 
 }  // namespace
 
-const char* StatsTable::header() {
-  static const std::string line = [] {
-    std::string s;
-    for (const auto& c : kStatsColumns) s += (s.empty() ? "" : ",") + std::string(c.name);
-    return s;
-  }();
-  return line.c_str();
+std::string StatsTable::header() const {
+  std::string s;
+  for (const auto& c : stats_columns(probes_)) s += (s.empty() ? "" : ",") + c.name;
+  return s;
 }
 
-StatsTable::StatsTable(const std::string& path) : path_(path), out_(path) {
+StatsTable::StatsTable(const std::string& path, std::vector<geometry::ProbeColumn> probes)
+    : probes_(std::move(probes)), path_(path), out_(path) {
   if (!out_) throw std::runtime_error(path + ": cannot write");
   out_ << header() << "\n";
   out_.flush();
-  write_stats_metadata(path);
+  write_stats_metadata(path, stats_columns(probes_));
 }
 
-StatsTable StatsTable::continue_after(const std::string& path, std::uint32_t last_step) {
+StatsTable StatsTable::continue_after(const std::string& path, std::vector<geometry::ProbeColumn> probes,
+                                      std::uint32_t last_step) {
+  StatsTable table(std::move(probes));
   std::string kept;
   {
     std::ifstream in(path);
     if (!in) throw std::runtime_error(path + ": cannot read");
     std::string line;
-    if (!std::getline(in, line) || line != header())
-      throw std::runtime_error(path + ": not a stats table of this build (header differs)");
+    if (!std::getline(in, line) || line != table.header())
+      throw std::runtime_error(path + ": not a stats table of this build and probes (header differs)");
     kept = line + "\n";
     // Rows are in step order; a row cut off by a kill has no newline and is dropped with the rest.
     while (std::getline(in, line) && !in.eof()) {
@@ -146,7 +150,6 @@ StatsTable StatsTable::continue_after(const std::string& path, std::uint32_t las
       kept += line + "\n";
     }
   }
-  StatsTable table;
   table.path_ = path;
   table.out_.open(path, std::ios::binary | std::ios::trunc);
   table.out_ << kept;
@@ -156,13 +159,21 @@ StatsTable StatsTable::continue_after(const std::string& path, std::uint32_t las
 }
 
 void StatsTable::add(const StepStats& r) {
-  char line[1024];
-  std::snprintf(line, sizeof line,
-                "%u,%.10g,%u,%u,%u,%.10g,%u,%u,%.10g,%.10g,%.10g,%.10g,%u,%.6f,%.6f,%.6f,%.6f,%.6f\n",
-                r.step, r.time, r.tips, r.stress_sprouts, r.segments, r.length, r.branch_points,
-                r.anastomoses, r.phi, r.exx, r.eyy, r.ezz, r.newton_iterations, r.growth_compute,
-                r.growth_wait, r.mechanics_compute, r.mechanics_wait, r.wall);
-  out_ << line;
+  if (r.probes.size() != probes_.size())
+    throw std::logic_error("stats.csv: a row with " + std::to_string(r.probes.size()) + " probe values for " +
+                           std::to_string(probes_.size()) + " columns");
+  char cell[64];
+  std::string line;
+  auto put = [&](const char* format, auto v) {
+    std::snprintf(cell, sizeof cell, format, v);
+    line += (line.empty() ? "" : ",") + std::string(cell);
+  };
+  put("%u", r.step), put("%.10g", r.time), put("%u", r.tips), put("%u", r.stress_sprouts), put("%u", r.segments);
+  put("%.10g", r.length), put("%u", r.branch_points), put("%u", r.anastomoses), put("%.10g", r.phi);
+  for (double v : r.probes) put("%.10g", v);
+  put("%u", r.newton_iterations), put("%.6f", r.growth_compute), put("%.6f", r.growth_wait);
+  put("%.6f", r.mechanics_compute), put("%.6f", r.mechanics_wait), put("%.6f", r.wall);
+  out_ << line << "\n";
   if (!out_.flush()) throw std::runtime_error(path_ + ": cannot write: " + std::strerror(errno));
 }
 

@@ -13,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geometry/probes.hpp"
+
 namespace angio::orchestrator {
 
 class RunDirectory {
@@ -51,7 +53,7 @@ struct StepStats {
   std::uint32_t branch_points = 0;
   std::uint32_t anastomoses = 0;
   double phi = 0;
-  double exx = 0, eyy = 0, ezz = 0;
+  std::vector<double> probes;  // one per probe column (the run's ProbeSet, e.g. a box's exx, eyy, ezz)
   std::uint32_t newton_iterations = 0;
   double growth_compute = 0, growth_wait = 0;
   double mechanics_compute = 0, mechanics_wait = 0;
@@ -60,14 +62,17 @@ struct StepStats {
 
 class StatsTable {
  public:
-  explicit StatsTable(const std::string& path);
+  // The probes' columns come after phi, in their order.
+  StatsTable(const std::string& path, std::vector<geometry::ProbeColumn> probes);
   // A resumed run's table: keeps the header and the rows of steps 0 .. last_step, appends after.
-  static StatsTable continue_after(const std::string& path, std::uint32_t last_step);
+  static StatsTable continue_after(const std::string& path, std::vector<geometry::ProbeColumn> probes,
+                                   std::uint32_t last_step);
   void add(const StepStats& row);
-  static const char* header();
+  std::string header() const;
 
  private:
-  StatsTable() = default;
+  explicit StatsTable(std::vector<geometry::ProbeColumn> probes) : probes_(std::move(probes)) {}
+  std::vector<geometry::ProbeColumn> probes_;
   std::string path_;
   std::ofstream out_;
 };

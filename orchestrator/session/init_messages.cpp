@@ -19,6 +19,8 @@ std::vector<v1::BoundaryCondition> boundary_conditions(const DomainSection& doma
     v1::BoundaryCondition bc;
     bc.set_face_set(face);
     bc.set_kind(kind);
+    if (kind == v1::DISPLACED)
+      for (double v : domain.displacement.at(face)) bc.add_displacement(v);
     out.push_back(bc);
   }
   return out;

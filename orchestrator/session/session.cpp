@@ -112,10 +112,10 @@ void Session::register_observers(const SessionOptions& options,
       [this] { return services_.trace_bytes(); });
   checkpoints_ = checkpoints.get();
   own(std::move(checkpoints));
-  own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv")));
+  own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv"), config_.probe_set));
   observers_.insert(observers_.end(), extra.begin(), extra.end());
   own(std::make_unique<RunRecordObserver>(run_dir_, config_, frame_count));
-  own(std::make_unique<ProgressObserver>(options.progress, options.verbose));
+  own(std::make_unique<ProgressObserver>(options.progress, config_.probe_set, options.verbose));
 }
 
 void Session::own(std::unique_ptr<RunObserver> observer) {

@@ -6,7 +6,7 @@ the resolved config and the frame series, for a finished, failed, interrupted or
     r.status                               # completed | failed | interrupted | running
     r.stats["time"], r.stats["eyy"]        # numpy arrays, one value per step
     r.units["time"], r.descriptions["eyy"] # from stats.csv-metadata.json (CSV on the Web)
-    r.summary["contraction"]["eyy"]        # summary.json (None while running)
+    r.summary["probes"]["eyy"]        # summary.json (None while running)
     r.frames["mesh"]                       # [(time, absolute path of the .vtu), ...]
     r.dataframe()                          # stats as a pandas DataFrame (needs python3-pandas)
 """

@@ -6,7 +6,7 @@
         for record in t.records():                # TraceRecord, checksum checked
             e = record.envelope()                 # the Envelope (angiocosim.v1.messages_pb2)
             if e.HasField("mechanics_reply"):
-                print(e.step, e.mechanics_reply.contraction.eyy)
+                print(e.step, e.mechanics_reply.kinematics.displacement[:3])  # u of node 0
         print(t.complete, t.problem)              # known once the records are read
 
 File layout (docs/protocol.md, "Traces"): the 8 bytes `ANGIOTR1`; the TraceHeader; then one

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "orchestrator/supervision/child_process.hpp"
+#include "geometry/probes.hpp"
 #include "protocol/defaults.hpp"
 #include "protocol/mesh_codec.hpp"
 #include "protocol/service_client.hpp"
@@ -191,7 +192,7 @@ TEST_P(MechanicsConformance, LoadedSolvesAccumulateAndKeepTheClampedFace) {
   } else {
     EXPECT_GT(max_abs(u2), 0.0) << "30 sprouts at day 4 must move the gel";
   }
-  EXPECT_EQ(r2.contraction().exx(), 0.0);  // the long axis is clamped
+  EXPECT_EQ(geometry::box_contraction(small_mesh(), r2.kinematics().displacement())[0], 0.0);  // the long axis is clamped
 }
 
 TEST_P(MechanicsConformance, BadLoadsAreRejectedAndTheServiceGoesOn) {

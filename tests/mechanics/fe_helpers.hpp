@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "geometry/probes.hpp"
 #include "mechanics_service/backend/finite_strain_backend.hpp"
 #include "direct_sum_source.hpp"
 
@@ -41,6 +42,15 @@ inline std::vector<FaceCondition> faces(std::initializer_list<std::pair<const ch
 }
 
 // LAC 1/8 model (model.md §1): symmetry at the max faces, x_min clamped.
+// The box's exx, eyy, ezz (model.md §1) of a solve, as angio-run's probes read them.
+struct BoxContraction {
+  double exx, eyy, ezz;
+};
+inline BoxContraction contraction(const MechanicsSetup& s, const MechanicsResult& r) {
+  const auto c = geometry::box_contraction(s.mesh, r.displacement);
+  return {c[0], c[1], c[2]};
+}
+
 inline MechanicsSetup lac_setup(std::array<int, 3> divisions) {
   MechanicsSetup s;
   s.mesh = geometry::make_box_mesh({0, 0, 0}, {10250, 2750, 1500}, divisions);

@@ -368,10 +368,11 @@ TEST(Contraction, UncIsSymmetricUnderTheXYSwap) {
   l.sprouts = sp;
   const auto r = b->solve(l, kPublishedDt);
   ASSERT_TRUE(r.report.converged) << r.report.message;
-  std::printf("UNC: exx %.6e eyy %.6e ezz %.6e\n", r.contraction.exx, r.contraction.eyy, r.contraction.ezz);
-  EXPECT_GT(r.contraction.exx, 0);
-  EXPECT_GT(r.contraction.ezz, 0);
-  EXPECT_NEAR(r.contraction.exx, r.contraction.eyy, 1e-9 * r.contraction.exx);
+  const auto c = contraction(s, r);
+  std::printf("UNC: exx %.6e eyy %.6e ezz %.6e\n", c.exx, c.eyy, c.ezz);
+  EXPECT_GT(c.exx, 0);
+  EXPECT_GT(c.ezz, 0);
+  EXPECT_NEAR(c.exx, c.eyy, 1e-9 * c.exx);
   const double scale = max_abs(r.displacement);
   for (int k = 0; k <= 2; ++k)
     for (int j = 0; j <= n; ++j)
@@ -397,7 +398,7 @@ TEST(Viscoelastic, PublishedRatioAccumulatesContractionLikeADashpot) {
   for (int i = 0; i < 3; ++i) {
     const auto r = b->solve(l, kPublishedDt);
     ASSERT_TRUE(r.report.converged) << r.report.message;
-    eyy.push_back(r.contraction.eyy);
+    eyy.push_back(contraction(s, r).eyy);
   }
   std::printf("dashpot: eyy after solves 1-3: %.4e %.4e %.4e\n", eyy[0], eyy[1], eyy[2]);
   EXPECT_GT(eyy[0], 0);
@@ -558,9 +559,8 @@ TEST(Backend, SmallStrainAndNoMechanicsBackends) {
   ss->initialise(s, p);
   const auto rf = fs->solve(l, kPublishedDt), rs = ss->solve(l, kPublishedDt);
   ASSERT_TRUE(rf.report.converged && rs.report.converged);
-  const double err = std::abs(rs.contraction.eyy - rf.contraction.eyy) / rf.contraction.eyy;
-  std::printf("small strain vs finite strain: eyy %.5e vs %.5e (relative difference %.2e)\n", rs.contraction.eyy,
-              rf.contraction.eyy, err);
+  const double es = contraction(s, rs).eyy, ef = contraction(s, rf).eyy, err = std::abs(es - ef) / ef;
+  std::printf("small strain vs finite strain: eyy %.5e vs %.5e (relative difference %.2e)\n", es, ef, err);
   EXPECT_LT(err, 0.05);
   auto none = make_backend("none", direct_sum_factory());
   none->initialise(s, p);

@@ -13,6 +13,13 @@ namespace angio::mechanics::testing {
 
 inline const geometry::Vec3 kCoarseLacSize{10250, 2750, 1500};
 
+// exx, eyy, ezz of a reply on the coarse LAC eighth (angio-run's box probes).
+inline BoxContraction coarse_lac_contraction(const protocol::v1::MechanicsReply& r) {
+  const auto c = geometry::box_contraction(geometry::make_box_mesh({0, 0, 0}, kCoarseLacSize, {7, 2, 1}),
+                                           r.kinematics().displacement());
+  return {c[0], c[1], c[2]};
+}
+
 inline protocol::v1::Envelope coarse_lac_init(const protocol::v1::MechanicsConfig& config) {
   namespace v1 = protocol::v1;
   v1::Envelope e;

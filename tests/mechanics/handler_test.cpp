@@ -79,8 +79,8 @@ TEST(MechanicsHandler, InitSolveAndErrors) {
   EXPECT_EQ(m.kinematics().jacobian_size(), 48);
   EXPECT_EQ(m.active_stress_magnitude_size(), 14);
   EXPECT_EQ(m.element_jacobian_size(), 14);
-  EXPECT_GT(m.contraction().eyy(), 0);
-  EXPECT_EQ(m.contraction().exx(), 0.0);
+  EXPECT_GT(mechanics::testing::coarse_lac_contraction(m).eyy, 0);
+  EXPECT_EQ(mechanics::testing::coarse_lac_contraction(m).exx, 0.0);
   EXPECT_EQ(m.report().sprouts(), 40u);
   EXPECT_GT(m.report().residual_norms_size(), 0);
   EXPECT_EQ(m.element_cauchy_stress_size(), 0) << "only when asked for (frames)";
@@ -279,4 +279,79 @@ TEST(MechanicsHandler, ARefusedInitLeavesTheRunningSessionAsItWas) {
   const v1::Envelope r = h.handle(solve_envelope(2, 5));
   ASSERT_TRUE(r.has_mechanics_reply()) << r.DebugString().substr(0, 300);
   EXPECT_TRUE(r.mechanics_reply().report().converged());
+}
+
+// A DISPLACED face (a stretcher's grip) against a closed form: x_min clamped, x_max moved by
+// (δ, 0, 0), everything else free. With ν = 0 (λ = 0) and no fibres, F = diag(1 + δ/L, 1, 1)
+// leaves the lateral faces traction-free (σ_yy = μ/J (b_yy − 1) = 0), so the homogeneous
+// stretch u = (δ x/L, 0, 0) is the exact solution the no-load solve must find.
+namespace {
+v1::Envelope grip_init(double dx, double dy, const char* side_kind) {
+  v1::Envelope e;
+  auto* in = e.mutable_init();
+  *in->mutable_mesh() = protocol::to_proto(geometry::make_box_mesh({0, 0, 0}, {1000, 500, 500}, {4, 2, 2}));
+  auto add = [&](const char* face, v1::BoundaryKind kind) {
+    auto* bc = in->add_boundary();
+    bc->set_face_set(face);
+    bc->set_kind(kind);
+    return bc;
+  };
+  add("x_min", v1::FIXED);
+  auto* grip = add("x_max", v1::DISPLACED);
+  for (double v : {dx, dy, 0.0}) grip->add_displacement(v);
+  add("y_min", std::string(side_kind) == "symmetry" ? v1::SYMMETRY : v1::FREE);
+  for (const char* f : {"y_max", "z_min", "z_max"}) add(f, v1::FREE);
+  v1::MechanicsConfig c = protocol::default_mechanics_config();
+  c.mutable_fibres()->set_modulus(0);
+  c.mutable_fibres()->set_quadrature_points(80);
+  c.mutable_viscoelastic()->set_enabled(false);
+  *in->mutable_mechanics() = c;
+  return e;
+}
+}  // namespace
+
+TEST(MechanicsHandler, ADisplacedFaceStretchesTheGelAsTheClosedFormSays) {
+  MechanicsHandler h(sprout_field_factory());
+  ASSERT_TRUE(h.handle(grip_init(50, 0, "free")).has_init_reply());
+  v1::Envelope solve;
+  solve.mutable_mechanics_solve();
+  for (int i = 0; i < 16; ++i) solve.mutable_mechanics_solve()->add_phi(0);
+  for (int i = 0; i < 45; ++i) solve.mutable_mechanics_solve()->add_density(3.0);
+  const v1::Envelope r = h.handle(solve);
+  ASSERT_TRUE(r.has_mechanics_reply()) << r.DebugString().substr(0, 400);
+  const auto& m = r.mechanics_reply();
+  EXPECT_TRUE(m.report().converged()) << m.report().message();
+  EXPECT_GT(m.report().newton_iterations(), 0u);
+  const auto mesh = geometry::make_box_mesh({0, 0, 0}, {1000, 500, 500}, {4, 2, 2});
+  for (std::size_t n = 0; n < mesh.node_count(); ++n) {
+    EXPECT_NEAR(m.kinematics().displacement(3 * n), 0.05 * mesh.nodes[n](0), 1e-9 * 50) << n;
+    EXPECT_NEAR(m.kinematics().displacement(3 * n + 1), 0.0, 1e-9 * 50) << n;
+    EXPECT_NEAR(m.kinematics().displacement(3 * n + 2), 0.0, 1e-9 * 50) << n;
+    EXPECT_NEAR(m.kinematics().jacobian(n), 1.05, 1e-10) << n;
+  }
+  for (auto n : mesh.find_face_set("x_max")->nodes) EXPECT_EQ(m.kinematics().displacement(3 * n), 50.0);
+}
+
+TEST(MechanicsHandler, ADisplacedFaceThatContradictsAnotherConstraintIsRefused) {
+  auto refusal = [](const v1::Envelope& init) -> std::string {
+    MechanicsHandler h(sprout_field_factory());
+    try {
+      h.handle(init);
+    } catch (const protocol::ProtocolError& e) {
+      EXPECT_EQ(e.code(), v1::INVALID_ARGUMENT);
+      return e.what();
+    }
+    return "accepted";
+  };
+  // x_max's edge with y_min: the symmetry plane holds u_y at 0, the grip moves it by 5.
+  EXPECT_NE(refusal(grip_init(50, 5, "symmetry")).find("is held at 0.000000 by one face set and displaced by 5.000000"),
+            std::string::npos);
+  EXPECT_EQ(refusal(grip_init(50, 0, "symmetry")), "accepted");  // no contradiction: u_y = 0 on both
+  v1::Envelope short_grip = grip_init(50, 0, "free");
+  short_grip.mutable_init()->mutable_boundary(1)->mutable_displacement()->RemoveLast();
+  EXPECT_NE(refusal(short_grip).find("init.boundary['x_max'].displacement: DISPLACED needs 3 finite values"),
+            std::string::npos);
+  v1::Envelope fixed_with_values = grip_init(50, 0, "free");
+  fixed_with_values.mutable_init()->mutable_boundary(0)->add_displacement(1);
+  EXPECT_NE(refusal(fixed_with_values).find("only a DISPLACED face has one"), std::string::npos);
 }

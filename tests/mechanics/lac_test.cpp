@@ -39,16 +39,17 @@ TEST(LacGel, FirstLoadedSolveConvergesTightlyAndContractsInwards) {
   l.sprouts = random_sprouts(4200, kGelLo, kGelHi, 2015);
   const auto r = b->solve(l, kPublishedDt);
   print_history(r.report);
-  std::printf("contraction: exx %.6e eyy %.6e ezz %.6e\n", r.contraction.exx, r.contraction.eyy, r.contraction.ezz);
+  const auto c = contraction(s, r);
+  std::printf("contraction: exx %.6e eyy %.6e ezz %.6e\n", c.exx, c.eyy, c.ezz);
   ASSERT_TRUE(r.report.converged) << r.report.message;
   EXPECT_EQ(r.report.cutbacks, 0);
   ASSERT_FALSE(r.report.residual_norms.empty());
   EXPECT_LE(r.report.residual_norms.back(), 1e-8);
   EXPECT_LE(r.report.displacement_norms.back(), 1e-6);
   EXPECT_LE(r.report.newton_iterations, 8);
-  EXPECT_GT(r.contraction.eyy, 0);
-  EXPECT_GT(r.contraction.ezz, 0);
-  EXPECT_EQ(r.contraction.exx, 0.0);  // the clamped x_min face: exactly zero
+  EXPECT_GT(c.eyy, 0);
+  EXPECT_GT(c.ezz, 0);
+  EXPECT_EQ(c.exx, 0.0);  // the clamped x_min face: exactly zero
   EXPECT_GT(r.report.min_jacobian, 0);
 }
 

@@ -43,7 +43,7 @@ Driven drive(double load, double residual_tolerance = 1e-8) {
   for (int step = 0; step <= mechanics::testing::kHistorySteps; ++step) {
     d.replies.push_back(h.handle(mechanics::testing::history_solve(step, step ? mechanics::testing::kHistoryStepDays : 0)));
     if (!d.replies.back().has_mechanics_reply()) break;
-    d.eyy = d.replies.back().mechanics_reply().contraction().eyy();
+    d.eyy = mechanics::testing::coarse_lac_contraction(d.replies.back().mechanics_reply()).eyy;
   }
   return d;
 }

@@ -49,7 +49,7 @@ double contraction_after(v1::ViscoelasticTimeScheme scheme, int solves_per_step)
     for (int i = 0; i < solves_per_step; ++i) {
       const v1::Envelope r = h.handle(solve_envelope(step, kStepDays / solves_per_step));
       EXPECT_TRUE(r.has_mechanics_reply() && r.mechanics_reply().report().converged()) << r.DebugString().substr(0, 300);
-      eyy = r.mechanics_reply().contraction().eyy();
+      eyy = mechanics::testing::coarse_lac_contraction(r.mechanics_reply()).eyy;
     }
   return eyy;
 }
@@ -109,7 +109,7 @@ TEST(ViscoelasticTimeScheme, PhysicalSchemeConvergesOnShortStepsAndAtZeroTimeSte
     for (int i = 0; i < kShortSolves; ++i) {
       const v1::Envelope r = h.handle(solve_envelope(step, kStepDays / kShortSolves));
       expect_converged(r, "step " + std::to_string(step) + " solve " + std::to_string(i + 1));
-      eyy = r.mechanics_reply().contraction().eyy();
+      eyy = mechanics::testing::coarse_lac_contraction(r.mechanics_reply()).eyy;
     }
   // The first-order sequence above extrapolates to 0.04472; 25 solves per step sit 1/25 of the
   // one-solve error (4.4 %) above it, i.e. ≈ 0.2 %.

@@ -9,6 +9,7 @@
 
 #include "geometry/hex_mesh.hpp"
 #include "orchestrator/config/run_config.hpp"
+#include "orchestrator/session/init_messages.hpp"
 #include "protocol/defaults.hpp"
 #include "protocol/transport.hpp"
 
@@ -192,6 +193,76 @@ TEST_F(ConfigTest, TraceModesAndTheirMistakes) {
 }
 
 // domain.mesh: a file instead of size/divisions, its face sets as the boundary's names.
+TEST_F(ConfigTest, ProbesAddToTheBoxContractionAndSayWhatIsWrongWhere) {
+  // A box has exx, eyy, ezz; the config's probes come after them, one of the same name replaces it.
+  const RunConfig c = load(
+      "domain: {size: [100, 50, 20], divisions: [4, 2, 2]}\n"
+      "probes:\n"
+      "  centre: {displacement: [50, 25, 10]}\n"
+      "  top: {displacement: z_max}\n"
+      "  gap: {distance: [[0, 0, 0], x_max]}\n"
+      "  eyy: {strain: [[100, 50, 20], [100, 0, 20]], direction: [0, 1, 0]}\n");
+  std::vector<std::string> names;
+  for (const auto& col : c.probe_set->columns()) names.push_back(col.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"exx", "eyy", "ezz", "centre_ux", "centre_uy", "centre_uz", "top_ux",
+                                             "top_uy", "top_uz", "gap"}));
+  EXPECT_EQ(c.probes[1].kind, angio::geometry::ProbeKind::Strain);
+  // The resolved config reads back to the same probes, and they are part of the run id.
+  std::ofstream(dir_ / "resolved.yaml") << resolved_yaml(c);
+  LoadOptions o;
+  o.program_dir = dir_.string();
+  EXPECT_EQ(load_config((dir_ / "resolved.yaml").string(), o).probes, c.probes);
+  EXPECT_NE(make_run_id(c), make_run_id(load("domain: {size: [100, 50, 20], divisions: [4, 2, 2]}\n")));
+
+  auto p = problems("probes:\n  far: {displacement: [1e6, 0, 0]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("run.yaml:2:8: probes.far: the point (1e+06, 0, 0) is outside the mesh"), std::string::npos) << p[0];
+  p = problems("probes:\n  a: {displacement: rim}\n  b: {strain: [[0, 0, 0]]}\n  c: {distance: [x_min, x_max], direction: [1, 0, 0]}\n"
+               "  d: {displacement: [0, 0, 0], strain: [x_min, x_max]}\n  e f: {displacement: x_min}\n");
+  ASSERT_EQ(p.size(), 4u) << ::testing::PrintToString(p);  // "rim" is checked once the others are right
+  EXPECT_NE(p[0].find(":3:"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("probes.b.strain: must be a list of two points"), std::string::npos) << p[0];
+  EXPECT_NE(p[1].find("probes.c.direction: only strain and contraction probes have a direction"), std::string::npos) << p[1];
+  EXPECT_NE(p[2].find("probes.d: needs exactly one of displacement"), std::string::npos) << p[2];
+  EXPECT_NE(p[3].find("probes.\"e f\": a probe name is letters, digits and _"), std::string::npos) << p[3];
+  p = problems("probes:\n  a: {displacement: rim}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("probes.a: the mesh has no face set 'rim'"), std::string::npos) << p[0];
+}
+
+TEST_F(ConfigTest, ADisplacedFaceCarriesItsDisplacementToTheInit) {
+  const RunConfig c = load("domain: {boundary: {x_min: fixed, x_max: {displacement: [120, 0, -5]}, y_max: symmetry}}\n");
+  EXPECT_EQ(c.domain.faces.at("x_max"), v1::DISPLACED);
+  EXPECT_EQ(c.domain.displacement.at("x_max"), (std::array<double, 3>{120, 0, -5}));
+  const auto init = mechanics_init(c, *c.domain.mesh);
+  bool found = false;
+  for (const auto& bc : init.init().boundary())
+    if (bc.face_set() == "x_max") {
+      found = true;
+      EXPECT_EQ(bc.kind(), v1::DISPLACED);
+      EXPECT_EQ(std::vector<double>(bc.displacement().begin(), bc.displacement().end()), (std::vector<double>{120, 0, -5}));
+    } else {
+      EXPECT_EQ(bc.displacement_size(), 0) << bc.face_set();
+    }
+  EXPECT_TRUE(found);
+  std::ofstream(dir_ / "resolved.yaml") << resolved_yaml(c);
+  LoadOptions o;
+  o.program_dir = dir_.string();
+  const RunConfig again = load_config((dir_ / "resolved.yaml").string(), o);
+  EXPECT_EQ(again.domain.displacement, c.domain.displacement);
+  EXPECT_EQ(make_run_id(again), make_run_id(c));
+  EXPECT_NE(make_run_id(c), make_run_id(load("domain: {boundary: {x_min: fixed, x_max: {displacement: [121, 0, -5]}}}\n")));
+  auto p = problems("domain: {boundary: {x_max: {displacement: [1, 2]}}}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("domain.boundary.x_max.displacement: must be a list of 3 numbers"), std::string::npos) << p[0];
+  p = problems("domain: {boundary: {x_max: {move: [1, 2, 3]}}}\n");
+  ASSERT_FALSE(p.empty());
+  EXPECT_NE(p[0].find("domain.boundary.x_max.move: unknown key; allowed: displacement"), std::string::npos) << p[0];
+  p = problems("domain: {boundary: {x_max: clamped}}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("allowed: free, symmetry, fixed, or {displacement: [ux, uy, uz]}"), std::string::npos) << p[0];
+}
+
 TEST_F(ConfigTest, MeshFileAndItsFaceSets) {
   const HexMeshText box = box_feb();
   std::ofstream(dir_ / "box.feb") << box.text;

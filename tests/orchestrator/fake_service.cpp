@@ -149,9 +149,6 @@ v1::Envelope solve(const State& state, const v1::MechanicsSolve& m, double& last
   r->mutable_report()->set_converged(true);
   r->mutable_report()->set_newton_iterations(1 + (m.sprouts().positions_size() / 3) % 3);
   r->mutable_report()->set_linear_solver("none");
-  r->mutable_contraction()->set_exx(strain);
-  r->mutable_contraction()->set_eyy(strain);
-  r->mutable_contraction()->set_ezz(strain);
   return reply;
 }
 
@@ -160,7 +157,7 @@ void spoil(v1::Envelope& reply, const std::string& what) {
   const double nan = std::nan(""), inf = HUGE_VAL;
   if (reply.has_mechanics_reply()) {
     auto* r = reply.mutable_mechanics_reply();
-    if (what == "contraction_nan") r->mutable_contraction()->set_eyy(nan);
+    if (what == "jacobian_nan") r->mutable_kinematics()->set_jacobian(1, nan);
     else if (what == "active_stress_nan") r->set_active_stress_magnitude(0, nan);
     else if (what == "element_jacobian_negative") r->set_element_jacobian(0, -0.5);
     else if (what == "displacement_inf") r->mutable_kinematics()->set_displacement(4, inf);

@@ -115,7 +115,7 @@ TEST_F(E2e, FakeRunWritesTheRunDirectory) {
   EXPECT_NEAR(std::stod(rows[2][1]), 0.0637 * std::exp(9.0957 / (1 + 2.6073)), 1e-9);
   const json s = json::parse(slurp(d / "summary.json"));
   EXPECT_EQ(s["status"], "completed");
-  EXPECT_NEAR(s["contraction"]["exx"].get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(s["probes"]["exx"].get<double>(), 0.01, 1e-12);
   EXPECT_EQ(s["steps"], 2);
   EXPECT_EQ(s["services"]["mechanics"]["name"], "fake-mechanics");
   EXPECT_EQ(s["alignment_histogram"]["fractions"], json::array({0.25, 0.75}));
@@ -124,7 +124,7 @@ TEST_F(E2e, FakeRunWritesTheRunDirectory) {
   EXPECT_FALSE(s["host"].get<std::string>().empty());
   EXPECT_TRUE(std::regex_match(s["finished_utc"].get<std::string>(),
                                std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")));
-  for (const char* key : {"time", "length", "contraction", "phi", "wall_time_s"})
+  for (const char* key : {"time", "length", "probes", "phi", "wall_time_s"})
     EXPECT_TRUE(s["units"].contains(key)) << key;
   // stats.csv's CSVW sidecar names every column of the header, in order, with a unit.
   const json meta = json::parse(slurp(d / "stats.csv-metadata.json"));
@@ -310,7 +310,7 @@ TEST_F(E2e, AReplyWithAWrongValueFailsTheRunNamingTheValue) {
     std::string role, spoil, expected;
   };
   const Case cases[] = {
-      {"mechanics", "contraction_nan", "contraction.eyy is nan"},
+      {"mechanics", "jacobian_nan", "kinematics.jacobian[1] is nan"},
       {"mechanics", "active_stress_nan", "active_stress_magnitude[0] is nan"},
       {"mechanics", "element_jacobian_negative", "element_jacobian[0] is -0.5 (an element with J <= 0 is inverted)"},
       {"mechanics", "displacement_inf", "kinematics.displacement[4] is inf"},

@@ -83,7 +83,6 @@ std::vector<v1::Envelope> every_message() {
     auto* r = m->mutable_report();
     r->set_converged(true); r->set_newton_iterations(4); r->add_residual_norms(1); r->add_residual_norms(1e-9);
     r->add_displacement_norms(1); r->set_linear_solver("cholmod"); r->set_min_jacobian(0.97); r->set_min_jacobian_element(3);
-    m->mutable_contraction()->set_eyy(0.36); m->mutable_contraction()->set_ezz(0.3);
     m->add_active_stress_magnitude(1e-9); m->add_element_jacobian(0.98);
   });
   add([&](v1::Envelope& e) { e.mutable_checkpoint(); });

@@ -95,6 +95,11 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
            angio_run=$<TARGET_FILE:angio-run> angio_trace=$<TARGET_FILE:angio-trace>
            configs=${PROJECT_SOURCE_DIR}/configs box_mesh=${PROJECT_SOURCE_DIR}/tools/box_mesh.py)
   set_tests_properties(MeshImport.SameRunAsTheBuiltInBox PROPERTIES LABELS e2e TIMEOUT 300)
+  # The scenes beyond a box (docs/scenes.md): the disc and the anchored strip to day 2, their probes.
+  add_test(NAME Scenes.RunWithTheirProbes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scenes_test.py
+           angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs
+           scene_symmetry=${PROJECT_SOURCE_DIR}/tools/scene_symmetry.py)
+  set_tests_properties(Scenes.RunWithTheirProbes PROPERTIES LABELS e2e TIMEOUT 300)
 endif()
 
 # docs/model.md names every parameter the config accepts (issue 15).

@@ -57,7 +57,7 @@ class CalibrateSmall(unittest.TestCase):
 
     def test_a_bad_file_names_its_line(self):
         path = self.write(f"base: {ARGS['configs']}/small.yaml\nseeds: [1]\nparameter: x.y\n"
-                          "target: {metric: contraction.eyy, value: 0.1}\nstart: [1, 2]\n")
+                          "target: {metric: probes.eyy, value: 0.1}\nstart: [1, 2]\n")
         done = self.calibrate(path)
         self.assertNotEqual(done.returncode, 0)
         self.assertRegex(done.stderr, r"cal\.yaml:2:\d+: a calibration needs at least 2 seeds")
@@ -67,10 +67,10 @@ class CalibrateSmall(unittest.TestCase):
 seeds: [1, 2]
 set: {{run.end_time: 2.0, growth.fragment_count: 200, mechanics.viscoelastic.time_scheme: physical}}
 parameter: mechanics.active_stress.magnitude
-target: {{metric: contraction.eyy, value: 0.002}}
+target: {{metric: probes.eyy, value: 0.002}}
 start: [3.72e-12, 1.0e-11]
 max_iterations: 5
-report: [contraction.eyy, contraction.ezz]
+report: [probes.eyy, probes.ezz]
 predict: {{UNC: {ARGS['configs']}/small.yaml}}
 keep: summary
 """)

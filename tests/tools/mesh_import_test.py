@@ -60,7 +60,7 @@ class SameRunFromAMeshFile(unittest.TestCase):
             with open(os.path.join(d, "summary.json")) as f:
                 summaries.append(json.load(f))
         self.assertEqual(summaries[0]["run_id"], summaries[1]["run_id"])
-        self.assertEqual(summaries[0]["contraction"], summaries[1]["contraction"])
+        self.assertEqual(summaries[0]["probes"], summaries[1]["probes"])
 
     def test_febio_4(self):
         self.check_same_run("feb4", self.write_box("box4.feb"))

@@ -45,11 +45,19 @@ class PythonTraceReader(unittest.TestCase):
         self.assertIn(t.header.run_id, summary)
         with open(os.path.join(self.run_dir, "stats.csv")) as f:
             rows = list(csv.DictReader(f))
-        eyy = {}
+        # eyy as angio-run's box probe reads it: u_y at (x_max, y_min, z_max) over the box's y extent
+        # (the corner (x_max, y_max, z_max) it is measured from sits on the y symmetry plane).
+        eyy, corner, extent = {}, None, None
         for r in records:
             e = r.envelope()
+            if r.direction == "REQUEST" and e.HasField("init") and corner is None:
+                x = e.init.mesh.node_coordinates
+                pts = [(x[i], x[i + 1], x[i + 2]) for i in range(0, len(x), 3)]
+                lo = [min(p[k] for p in pts) for k in range(3)]
+                hi = [max(p[k] for p in pts) for k in range(3)]
+                corner, extent = pts.index((hi[0], lo[1], hi[2])), hi[1] - lo[1]
             if r.direction == "REPLY" and e.HasField("mechanics_reply"):
-                eyy[e.step] = e.mechanics_reply.contraction.eyy
+                eyy[e.step] = e.mechanics_reply.kinematics.displacement[3 * corner + 1] / extent
         for row in rows:  # stats.csv prints 10 significant digits of the same double
             self.assertAlmostEqual(eyy[int(row["step"])], float(row["eyy"]),
                                    delta=1e-9 * max(1e-30, abs(float(row["eyy"]))) + 1e-300)
@@ -88,7 +96,7 @@ class PythonTraceReader(unittest.TestCase):
             rows = list(csv.DictReader(f))
         self.assertEqual(len(r.stats["eyy"]), len(rows))
         self.assertEqual(float(r.stats["eyy"][-1]), float(rows[-1]["eyy"]))
-        self.assertAlmostEqual(r.summary["contraction"]["eyy"], float(rows[-1]["eyy"]), delta=1e-9)
+        self.assertAlmostEqual(r.summary["probes"]["eyy"], float(rows[-1]["eyy"]), delta=1e-9)
         self.assertEqual(r.units["time"], "d")
         self.assertEqual(len(r.frames["mesh"]), r.summary["frames"])
         self.assertTrue(all(os.path.exists(p) for _, p in r.frames["mesh"] + r.frames["vessels"]))

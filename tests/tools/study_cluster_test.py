@@ -22,7 +22,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from slurm_cluster import ClusterUnavailable, SlurmCluster  # noqa: E402
 
 ARGS = {}
-METRICS = ["contraction.eyy", "contraction.ezz", "counts.active_tips", "counts.stress_sprouts", "newton_iterations"]
+METRICS = ["probes.eyy", "probes.ezz", "counts.active_tips", "counts.stress_sprouts", "newton_iterations"]
 
 
 def load(path):
@@ -78,9 +78,9 @@ cases:
                 run = load(os.path.join(out, "runs", name, f"seed{seed}", "summary.json"))
                 self.assertEqual(run["status"], "completed")
                 self.assertEqual(run["seed"], seed)
-            self.assertEqual(cases[name]["contraction.eyy"]["n"], 2)
+            self.assertEqual(cases[name]["probes.eyy"]["n"], 2)
         # A shorter active-stress reach (larger b) contracts less: the cases are really different.
-        self.assertGreater(cases["b=0.003"]["contraction.eyy"]["mean"], cases["b=0.004"]["contraction.eyy"]["mean"])
+        self.assertGreater(cases["b=0.003"]["probes.eyy"]["mean"], cases["b=0.004"]["probes.eyy"]["mean"])
         # Two workers: some two runs overlapped in time.
         spans = []
         for name in ("b=0.004", "b=0.003"):

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """tools/study.py against the fake services, whose answers are closed forms (the fake mechanics
-contracts by exactly 0.01 t, so contraction.exx = 0.01 end_time for every seed): tables against
+contracts by exactly 0.01 t, so probes.exx = 0.01 end_time for every seed): tables against
 the per-run summaries, reuse only of the same run, a changed override rerun, another build
 stopped, failures reported as INCOMPLETE, designs expanded from the resolved base config, the
 normalised sensitivity, dry-run commands that work in a shell, the disk setting, the folder
@@ -47,7 +47,7 @@ class StudyDriver(unittest.TestCase):
         fake = ARGS["fake"]
         text = f"""base: {ARGS['configs']}/small.yaml
 seeds: {seeds}
-metrics: [contraction.exx, counts.active_tips, steps]
+metrics: [probes.exx, counts.active_tips, steps]
 set:
   growth.launch.command: ['{fake}', --role, growth]
   mechanics.launch.command: ['{fake}', --role, mechanics]
@@ -73,8 +73,8 @@ set:
         for case, end in (("full", 1.0), ("half", 0.5)):
             runs = [load(os.path.join(self.run_dir(case, s), "summary.json")) for s in (7, 8)]
             m = summary["cases"][case]["metrics"]
-            self.assertAlmostEqual(m["contraction.exx"]["mean"], 0.01 * end, places=12)
-            self.assertEqual(m["contraction.exx"]["sd"], 0.0)
+            self.assertAlmostEqual(m["probes.exx"]["mean"], 0.01 * end, places=12)
+            self.assertEqual(m["probes.exx"]["sd"], 0.0)
             tips = [r["counts"]["active_tips"] for r in runs]
             self.assertNotEqual(tips[0], tips[1])  # the fake growth's count depends on the seed's parity
             mean = sum(tips) / 2
@@ -84,7 +84,7 @@ set:
             half_width = 12.706204736174707 * sd / math.sqrt(2)  # t(0.975, 1 dof) = tan(0.475 π)
             self.assertAlmostEqual(m["counts.active_tips"]["ci95"][0], mean - half_width, places=6)
             self.assertAlmostEqual(m["counts.active_tips"]["ci95"][1], mean + half_width, places=6)
-        self.assertAlmostEqual(summary["cases"]["half"]["metrics"]["contraction.exx"]["relative_to_reference"], -0.5)
+        self.assertAlmostEqual(summary["cases"]["half"]["metrics"]["probes.exx"]["relative_to_reference"], -0.5)
         table = read(os.path.join(self.out, "summary.md"))
         self.assertIn("| half |", table)
         self.assertNotIn("INCOMPLETE", table)
@@ -135,8 +135,8 @@ set:
         summary = load(os.path.join(self.out, "summary.json"))
         self.assertFalse(summary["complete"])
         self.assertEqual(sorted(summary["failed_runs"]), ["crash/seed7 (failed)", "crash/seed8 (failed)"])
-        self.assertIsNone(summary["cases"]["crash"]["metrics"]["contraction.exx"]["mean"])
-        self.assertEqual(summary["cases"]["full"]["metrics"]["contraction.exx"]["n"], 2)
+        self.assertIsNone(summary["cases"]["crash"]["metrics"]["probes.exx"]["mean"])
+        self.assertEqual(summary["cases"]["full"]["metrics"]["probes.exx"]["n"], 2)
         self.assertIn("INCOMPLETE: 2 of 4 runs", read(os.path.join(self.out, "summary.md")))
         # A failed run is not silently redone by the next invocation.
         again = study(path, "--out", self.out)
@@ -191,10 +191,10 @@ set:
         self.assertTrue(r.stdout.splitlines()[-1].startswith("then: cd "))
 
     def test_one_at_a_time_design_gives_the_normalised_sensitivity(self):
-        # contraction.exx = 0.01 end_time exactly, so S(end_time) = 1 for every change.
+        # probes.exx = 0.01 end_time exactly, so S(end_time) = 1 for every change.
         path = self.write_study("parameters: {T: run.end_time, r: growth.branch_rate}\n"
                                 "design:\n  one_at_a_time: {vary: [T, r], fractions: [-0.5, 0.5], "
-                                "metrics: [contraction.exx, counts.active_tips]}", seeds="[7]")
+                                "metrics: [probes.exx, counts.active_tips]}", seeds="[7]")
         r = study(path, "--out", self.out)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         summary = load(os.path.join(self.out, "summary.json"))
@@ -203,9 +203,9 @@ set:
         self.assertEqual(summary["cases"]["r+50%"]["overrides"]["growth.branch_rate"], 0.15)
         self.assertEqual(summary["cases"]["T-50%"]["overrides"]["run.end_time"], 0.5)
         s = {(x["parameter"], x["fraction"], x["metric"]): x["sensitivity"] for x in summary["sensitivity"]}
-        self.assertAlmostEqual(s[("T", -0.5, "contraction.exx")], 1.0, places=12)
-        self.assertAlmostEqual(s[("T", 0.5, "contraction.exx")], 1.0, places=12)
-        self.assertAlmostEqual(s[("r", 0.5, "contraction.exx")], 0.0, places=12)
+        self.assertAlmostEqual(s[("T", -0.5, "probes.exx")], 1.0, places=12)
+        self.assertAlmostEqual(s[("T", 0.5, "probes.exx")], 1.0, places=12)
+        self.assertAlmostEqual(s[("r", 0.5, "probes.exx")], 0.0, places=12)
         self.assertIn("## Normalised sensitivity", read(os.path.join(self.out, "summary.md")))
         self.assertGreater(os.path.getsize(os.path.join(self.out, "sensitivity.png")), 1000)
 

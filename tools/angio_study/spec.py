@@ -5,7 +5,7 @@ case. Cases come from a design, from an explicit list, or both:
 
   base: ../lac.yaml
   seeds: [1, 2, 3]                  # or {first: 1, count: 3}
-  metrics: [contraction.eyy, contraction.ezz]
+  metrics: [probes.eyy, probes.ezz]
   set: {mechanics.backend_properties.threads: 1}
   parameters: {b: mechanics.active_stress.decay, mesh: domain.divisions}   # short names
   design:
