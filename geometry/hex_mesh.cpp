@@ -1,6 +1,7 @@
 #include "geometry/hex_mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -101,6 +102,31 @@ std::array<int, 3> box_divisions(const HexMesh& mesh) {
   const HexMesh box = make_box_mesh(lo, hi, n);
   if (box.nodes != mesh.nodes || box.elements != mesh.elements) return {0, 0, 0};
   return n;
+}
+
+std::optional<Plane> face_set_plane(const HexMesh& mesh, const FaceSet& set) {
+  if (set.normal_axis >= 0 && set.normal_axis <= 2) {
+    Plane p;
+    p.normal(set.normal_axis) = 1;
+    p.offset = set.plane_coordinate;
+    return p;
+  }
+  if (set.nodes.empty() || set.quads.empty() || mesh.nodes.empty()) return std::nullopt;
+  Vec3 n = Vec3::Zero(), lo = mesh.nodes.front(), hi = lo;
+  for (const auto& q : set.quads)  // twice the quad's vector area, outward by right hand
+    n += (mesh.nodes[q[2]] - mesh.nodes[q[0]]).cross(mesh.nodes[q[3]] - mesh.nodes[q[1]]);
+  if (!(n.norm() > 0)) return std::nullopt;
+  n.normalize();
+  for (const Vec3& x : mesh.nodes) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  const double offset = n.dot(mesh.nodes[set.nodes.front()]), tol = 1e-9 * (hi - lo).norm();
+  for (auto node : set.nodes)
+    if (std::abs(n.dot(mesh.nodes[node]) - offset) > tol) return std::nullopt;
+  return Plane{n, offset};
+}
+
+bool same_plane(const Plane& a, const Plane& b) {
+  const double c = a.normal.dot(b.normal);
+  return std::abs(c) > 1 - 1e-12 && std::abs(a.offset - c * b.offset) <= 1e-9 * (1 + std::abs(b.offset));
 }
 
 void validate(const HexMesh& mesh) {

@@ -4,6 +4,7 @@
 // message converts to and from it one to one (protocol/mesh_codec.hpp).
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,21 @@ HexMesh make_box_mesh(const Vec3& lo, const Vec3& hi, std::array<int, 3> divisio
 // nodes bit for bit, in the same order, and the same elements; face sets not compared), else
 // {0, 0, 0}. Lets a box read from a file carry the divisions the built-in box carries.
 std::array<int, 3> box_divisions(const HexMesh& mesh);
+
+// A plane n·x = offset, n a unit vector.
+struct Plane {
+  Vec3 normal = Vec3::Zero();
+  double offset = 0;
+};
+
+// The plane a face set lies in: its axis plane (normal_axis: n = that unit axis, offset = the
+// plane coordinate) or, for any other orientation, the plane through its nodes with n the mean of
+// its quads' outward normals, when every node is within 1e-9 of the mesh's extent of it. nullopt
+// for a curved or an empty set. What symmetry constraints and mirror images of any orientation
+// are built from.
+std::optional<Plane> face_set_plane(const HexMesh& mesh, const FaceSet& set);
+// The same plane (either normal's sense), to 1e-12 in angle and 1e-9 relative in offset.
+bool same_plane(const Plane& a, const Plane& b);
 
 // Throws std::invalid_argument naming the first problem: node ids out of range, a face set
 // referring to missing nodes, an element with non-positive volume.

@@ -10,13 +10,16 @@ stats.csv columns; per seed, d = A - (±B) at the last step, and over the seeds:
   independent  mean d, its 95 % interval and t = mean / SE, next to the probes' own means. Pass:
                no detectable asymmetry, |t| below the two-sided Student-t quantile of a 1 %
                family-wise level over the pairs (Bonferroni).
+  against      with --against STUDY2, B is read from another study's runs of the same seeds (its
+               only case, or STUDY2/runs/CASE): e.g. the same gel turned in space, whose
+               realisations differ from these; the seeds are then independent pairs.
   mirror pair  with --mirror-case CASE (runs of growth.mirror_realisation_xy: the same seed's
                realisation reflected across x = y), d = A(seed) - (±B)(seed, mirrored): the
                path-by-path comparison, where the realisation's own lean cancels and what is
                left is what the rules and the solve do differently under the reflection, plus
                the divergence rounding starts. Same pass rule.
 
-  tools/scene_symmetry.py STUDY --pair A=B [--pair ...] [--case CASE] [--mirror-case CASE]
+  tools/scene_symmetry.py STUDY --pair A=B [--pair ...] [--case CASE] [--mirror-case CASE] [--against STUDY2]
                           [--markdown FILE] [--png FILE]
 STUDY is a tools/study.py folder (runs/CASE/seedN/stats.csv); --case defaults to its only case
 not named by --mirror-case. --png draws each pair's probe curves over time (mean and 95 % band
@@ -64,6 +67,16 @@ def case_runs(study, case):
     if not runs:
         raise Missing(f"{study}/runs/{case}: no finished runs")
     return runs
+
+
+def only_case_runs(study):
+    """STUDY/runs/CASE, or the only case of STUDY."""
+    if os.path.isdir(os.path.join(study, "..", "..", "runs")) and os.path.basename(os.path.dirname(study)) == "runs":
+        return case_runs(os.path.dirname(os.path.dirname(study)), os.path.basename(study))
+    cases = sorted(os.path.basename(c) for c in glob.glob(os.path.join(study, "runs", "*")) if os.path.isdir(c))
+    if len(cases) != 1:
+        raise Missing(f"{study}: --against needs one case (cases: {', '.join(cases) or 'none'}); give STUDY/runs/CASE")
+    return case_runs(study, cases[0])
 
 
 def column(rows, name, run):
@@ -115,14 +128,14 @@ def curves(runs, name, sign):
     return time, [s["mean"] for s in stats], [s["half"] for s in stats]
 
 
-def plot(png, pairs, runs, title):
+def plot(png, pairs, runs, other, title):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(pairs), figsize=(4.2 * len(pairs), 3.4), squeeze=False)
     for ax, (a, sign, b) in zip(axes[0], pairs):
-        for name, s, style in ((a, 1.0, "-"), (b, sign, "--")):
-            t, mean, half = curves(runs, name, s)
+        for name, s, style, source in ((a, 1.0, "-", runs), (b, sign, "--", other)):
+            t, mean, half = curves(source, name, s)
             ax.plot(t, mean, style, label=("−" if s < 0 else "") + name)
             ax.fill_between(t, [m - h for m, h in zip(mean, half)], [m + h for m, h in zip(mean, half)], alpha=0.25)
         ax.set_xlabel("time (days)")
@@ -140,18 +153,21 @@ def main():
     ap.add_argument("--pair", type=parse_pair, action="append", required=True, metavar="A=B")
     ap.add_argument("--case", help="the plain runs' case (default: the only other one)")
     ap.add_argument("--mirror-case", help="the case of the same seeds with growth.mirror_realisation_xy: true")
+    ap.add_argument("--against", help="another study whose runs give B (its only case)")
     ap.add_argument("--markdown")
     ap.add_argument("--png")
     args = ap.parse_args()
     try:
-        cases = sorted(os.path.basename(c) for c in glob.glob(os.path.join(args.study, "runs", "*")))
+        cases = sorted(os.path.basename(c) for c in glob.glob(os.path.join(args.study, "runs", "*")) if os.path.isdir(c))
         plain = args.case or ([c for c in cases if c != args.mirror_case] + [None])[0]
         if plain is None or (not args.case and len([c for c in cases if c != args.mirror_case]) != 1):
             raise Missing(f"{args.study}: give --case (cases: {', '.join(cases) or 'none'})")
         runs = case_runs(args.study, plain)
-        limit = student_t_quantile(1 - FAMILY_ALPHA / len(args.pair) / 2, len(runs) - 1)
-        results = [compare(p, runs, runs, limit) for p in args.pair]
-        text = table(f"Independent seeds ({len(runs)}, case {plain})", args.pair, results, limit)
+        other = only_case_runs(args.against) if args.against else runs
+        limit = student_t_quantile(1 - FAMILY_ALPHA / len(args.pair) / 2, len(set(runs) & set(other)) - 1)
+        results = [compare(p, runs, other, limit) for p in args.pair]
+        title = f"Against {args.against}" if args.against else "Independent seeds"
+        text = table(f"{title} ({len(set(runs) & set(other))} seeds, case {plain})", args.pair, results, limit)
         passed = all(r["passed"] for r in results)
         if args.mirror_case:
             mirrored = case_runs(args.study, args.mirror_case)
@@ -161,7 +177,7 @@ def main():
                                  args.pair, mirror, pairs_limit)
             passed = passed and all(r["passed"] for r in mirror)
         if args.png:
-            plot(args.png, args.pair, runs, os.path.basename(os.path.normpath(args.study)))
+            plot(args.png, args.pair, runs, other, os.path.basename(os.path.normpath(args.study)))
     except (Missing, OSError, KeyError, ValueError) as e:
         print(f"scene_symmetry: {e}", file=sys.stderr)
         return 2

@@ -434,6 +434,16 @@ bool finite(const Vec3& v) { return v.allFinite(); }
 
 }  // namespace
 
+void MirrorPlane::reflect(Vec3& x, Vec3& v) const {
+  if (axis >= 0) {  // the axis plane's arithmetic, exact: 2 S − x, −v
+    x[axis] = 2.0 * coordinate - x[axis];
+    v[axis] = -v[axis];
+    return;
+  }
+  x -= 2.0 * (normal.dot(x) - coordinate) * normal;
+  v -= 2.0 * normal.dot(v) * normal;
+}
+
 struct SproutStressField::Impl {
   SproutStressParameters params;
   RadialLaw radial;
@@ -499,12 +509,17 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
   require(std::isfinite(p.far_field_blend) && p.far_field_blend > 0 && p.far_field_blend <= 1,
           "far-field blend width must be in (0, 1] cell sizes");
   require(p.mirror_planes.size() <= 3, "at most 3 mirror planes");
-  int seen = 0;
-  for (const auto& m : p.mirror_planes) {
-    require(m.axis >= 0 && m.axis <= 2, "mirror plane axis must be 0, 1 or 2");
-    require(!(seen & (1 << m.axis)), "two mirror planes on the same axis");
+  for (std::size_t i = 0; i < p.mirror_planes.size(); ++i) {
+    const auto& m = p.mirror_planes[i];
+    require(m.axis >= -1 && m.axis <= 2, "mirror plane axis must be 0, 1, 2 or -1 (a normal)");
+    require(m.axis >= 0 || (finite(m.normal) && std::abs(m.normal.norm() - 1) <= 1e-9),
+            "a mirror plane's normal must be a finite unit vector");
     require(std::isfinite(m.coordinate), "mirror plane coordinate must be finite");
-    seen |= 1 << m.axis;
+    // Reflections in orthogonal planes commute: the 2^k subsets are the whole image group. At
+    // other angles the group is larger (or infinite), and a subset's order would matter.
+    for (std::size_t j = 0; j < i; ++j)
+      require(std::abs(m.unit_normal().dot(p.mirror_planes[j].unit_normal())) <= 1e-9,
+              "two mirror planes on the same axis, or planes that are not mutually orthogonal");
   }
 
   const double half_n = 0.5 * p.angular_exponent;
@@ -542,11 +557,7 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
     xi = sprouts[s].position;
     vi = sprouts[s].direction / sprouts[s].direction.norm();
     for (std::size_t k = 0; k < p.mirror_planes.size(); ++k)
-      if (mask & (std::size_t{1} << k)) {
-        const int ax = p.mirror_planes[k].axis;
-        xi[ax] = 2.0 * p.mirror_planes[k].coordinate - xi[ax];
-        vi[ax] = -vi[ax];
-      }
+      if (mask & (std::size_t{1} << k)) p.mirror_planes[k].reflect(xi, vi);
   };
   sources = sprouts.size() * images;
   if (sources == 0) return;

@@ -50,9 +50,15 @@ struct Sprout {
 };
 
 struct MirrorPlane {
-  int axis;           // the plane x_axis = coordinate
-  double coordinate;  // µm
-  bool operator==(const MirrorPlane&) const = default;
+  int axis;                    // the plane x_axis = coordinate; −1: the plane normal·x = coordinate
+  double coordinate;           // µm
+  Vec3 normal = Vec3::Zero();  // unit, when axis = −1 (a plane of any orientation)
+  bool operator==(const MirrorPlane& o) const {
+    return axis == o.axis && coordinate == o.coordinate && normal == o.normal;
+  }
+  Vec3 unit_normal() const { return axis >= 0 ? Vec3::Unit(axis) : normal; }
+  // x and a direction v reflected in the plane.
+  void reflect(Vec3& x, Vec3& v) const;
 };
 
 struct SproutStressParameters {
@@ -60,7 +66,7 @@ struct SproutStressParameters {
   double decay = 0.004;           // b, 1/µm
   double angular_exponent = 2.0;  // N
   double cutoff_radius = 0.0;     // µm; 0 = sum every pair
-  std::vector<MirrorPlane> mirror_planes;  // up to 3; images = all 2^k − 1 reflections
+  std::vector<MirrorPlane> mirror_planes;  // up to 3, mutually orthogonal; images = all 2^k − 1 reflections
   // Speed/accuracy knobs (added after the physical ones so positional initialisers still work).
   // Defaults = the recommendation of docs/active_stress.md: no cutoff, far field with 500 µm cells
   // and an exact zone of 3 cells: σ_A error 1.8e-4, ∂σ_A/∂x error 6.5e-4 (Frobenius over the

@@ -20,7 +20,7 @@ FieldSources field_sources(const std::vector<Sprout>& sprouts, const std::vector
     for (std::size_t mask = 0; mask < images; ++mask) {
       Sprout image{s.position, fan * s.direction};
       for (std::size_t k = 0; k < planes.size(); ++k)
-        if (mask & (std::size_t{1} << k)) image.position[planes[k].axis] -= planes[k].coordinate;
+        if (mask & (std::size_t{1} << k)) image.position -= planes[k].coordinate * planes[k].unit_normal();
       out.sprouts.push_back(image);
     }
   return out;

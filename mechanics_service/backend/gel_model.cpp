@@ -100,20 +100,46 @@ FeProblem::FeProblem(FiniteStrainAssembly& a, const DirichletConstraints& c, Red
                      const std::vector<double>& u_start, PhaseTimes& times)
     : a_(a), c_(c), k_(k), u_start_(u_start), times_(times) {}
 
+// A node in a local frame (a tilted symmetry plane) has its free unknowns in local components
+// and its held ones at 0 (no frame carries a prescribed value); every other dof is global.
 std::vector<double> FeProblem::full(const Eigen::VectorXd& x, double load) const {
   std::vector<double> u(c_.dof_count());
   const auto& pv = c_.prescribed_values();
   for (std::size_t d = 0; d < u.size(); ++d) {
     const auto f = c_.free_index(d);
-    u[d] = f >= 0 ? x(f) : u_start_[d] + load * (pv[d] - u_start_[d]);
+    u[d] = f >= 0 ? x(f) : c_.rotated(d / 3) ? 0.0 : u_start_[d] + load * (pv[d] - u_start_[d]);
   }
+  if (c_.has_frames())
+    for (std::size_t n = 0; n < u.size() / 3; ++n) c_.to_global(n, &u[3 * n]);
   return u;
 }
 
 Eigen::VectorXd FeProblem::free_dofs_of(const std::vector<double>& u) const {
   Eigen::VectorXd x(size());
-  for (Eigen::Index f = 0; f < size(); ++f) x(f) = u[c_.free_dofs()[f]];
+  if (!c_.has_frames()) {
+    for (Eigen::Index f = 0; f < size(); ++f) x(f) = u[c_.free_dofs()[f]];
+    return x;
+  }
+  std::vector<double> local = u;
+  for (std::size_t n = 0; n < local.size() / 3; ++n) c_.to_local(n, &local[3 * n]);
+  for (Eigen::Index f = 0; f < size(); ++f) x(f) = local[c_.free_dofs()[f]];
   return x;
+}
+
+// The residual in each node's local components (Qᵀ R), and a bound on the terms' magnitudes there
+// (|Q|ᵀ of the global magnitudes: what the roundoff floor needs).
+Eigen::VectorXd FeProblem::local_residual(const Eigen::VectorXd& global) const {
+  Eigen::VectorXd r = global;
+  if (c_.has_frames())
+    for (Eigen::Index n = 0; n < r.size() / 3; ++n) c_.to_local(std::size_t(n), r.data() + 3 * n);
+  return r;
+}
+
+Eigen::VectorXd FeProblem::local_magnitude(const Eigen::VectorXd& global) const {
+  Eigen::VectorXd m = global;
+  for (Eigen::Index n = 0; c_.has_frames() && n < m.size() / 3; ++n)
+    if (c_.rotated(std::size_t(n))) m.segment<3>(3 * n) = c_.frame(std::size_t(n)).cwiseAbs().transpose() * global.segment<3>(3 * n);
+  return m;
 }
 
 std::vector<Vec3> FeProblem::gauss_points(const Eigen::VectorXd& x) const {
@@ -128,10 +154,11 @@ ProblemEvaluation FeProblem::evaluate(const Eigen::VectorXd& x, double load, boo
   const auto t0 = std::chrono::steady_clock::now();
   r.resize(size());
   double mag2 = 0;
+  const Eigen::VectorXd residual = local_residual(ev.residual), magnitude = local_magnitude(ev.magnitude);
   for (Eigen::Index f = 0; f < size(); ++f) {
     const auto d = c_.free_dofs()[f];
-    r(f) = ev.residual(d);
-    mag2 += ev.magnitude(d) * ev.magnitude(d);
+    r(f) = residual(d);
+    mag2 += magnitude(d) * magnitude(d);
   }
   if (with_tangent) symmetric_ = k_.assemble(a_.element_matrices());
   times_.assembly += seconds_since(t0);

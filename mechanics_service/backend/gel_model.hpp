@@ -42,6 +42,8 @@ class FeProblem final : public NonlinearProblem {
   std::vector<double> full(const Eigen::VectorXd& x, double load = 1.0) const;  // all dofs
   Eigen::VectorXd free_dofs_of(const std::vector<double>& u) const;              // the free ones of u
   std::vector<Vec3> gauss_points(const Eigen::VectorXd& x) const;  // current positions at λ = 1
+  Eigen::VectorXd local_residual(const Eigen::VectorXd& global) const;
+  Eigen::VectorXd local_magnitude(const Eigen::VectorXd& global) const;
 
  private:
   FiniteStrainAssembly& a_;

@@ -115,12 +115,24 @@ MechanicsSetup setup_from_proto(const v1::Init& init) {
     s.faces.push_back({bc.face_set(), k});
   }
   for (const auto& sp : init.symmetry_planes()) {
+    if (sp.normal_size() != 0) {  // a plane of any orientation: normal·x = offset
+      const Vec3 n = sp.normal_size() == 3 ? Vec3(sp.normal(0), sp.normal(1), sp.normal(2)) : Vec3::Constant(NAN);
+      if (!n.allFinite() || std::abs(n.norm() - 1) > 1e-9 || !std::isfinite(sp.offset()))
+        throw ProtocolError(v1::INVALID_ARGUMENT, "symmetry_planes: normal must be 3 finite values of a unit vector, offset finite");
+      s.mirror_planes.push_back({-1, sp.offset(), n});
+      continue;
+    }
     if (sp.axis() > 2) throw ProtocolError(v1::INVALID_ARGUMENT, "symmetry_planes: axis must be 0, 1 or 2");
     if (!std::isfinite(sp.coordinate()))
       throw ProtocolError(v1::INVALID_ARGUMENT, "symmetry_planes: coordinate must be finite");
     s.mirror_planes.push_back({int(sp.axis()), sp.coordinate()});
   }
   if (s.mirror_planes.size() > 3) throw ProtocolError(v1::INVALID_ARGUMENT, "symmetry_planes: at most 3");
+  for (std::size_t i = 0; i < s.mirror_planes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (std::abs(s.mirror_planes[i].unit_normal().dot(s.mirror_planes[j].unit_normal())) > 1e-9)
+        throw ProtocolError(v1::INVALID_ARGUMENT, "symmetry_planes: planes " + std::to_string(j) + " and " + std::to_string(i) +
+                                                      " are not orthogonal (the images of planes at other angles are not summed)");
   return s;
 }
 

@@ -19,6 +19,9 @@ ReducedTangent::ReducedTangent(const geometry::HexMesh& mesh, const DirichletCon
   k_.setFromTriplets(t.begin(), t.end());
   k_.makeCompressed();
   slot_.resize(mesh.element_count());
+  in_frame_.assign(mesh.element_count(), false);
+  for (std::size_t e = 0; e < mesh.element_count(); ++e)
+    for (int a = 0; a < 8; ++a) in_frame_[e] = in_frame_[e] || c.rotated(mesh.elements[e][a]);
   const int* outer = k_.outerIndexPtr();
   const int* inner = k_.innerIndexPtr();
   for (std::size_t e = 0; e < mesh.element_count(); ++e)
@@ -31,12 +34,23 @@ ReducedTangent::ReducedTangent(const geometry::HexMesh& mesh, const DirichletCon
       }
 }
 
+ElementMatrix ReducedTangent::in_local_frames(std::size_t e, const ElementMatrix& k) const {
+  ElementMatrix t = ElementMatrix::Identity();
+  for (int a = 0; a < 8; ++a) {
+    const auto n = mesh_.elements[e][a];
+    if (constraints_.rotated(n)) t.block<3, 3>(3 * a, 3 * a) = constraints_.frame(n);
+  }
+  return t.transpose() * k * t;
+}
+
 bool ReducedTangent::assemble(const std::vector<ElementMatrix>& ke) {
   double* v = k_.valuePtr();
   std::fill(v, v + k_.nonZeros(), 0.0);
   double largest = 0, asym = 0;
+  ElementMatrix rotated;
   for (std::size_t e = 0; e < ke.size(); ++e) {
-    const double* k = ke[e].data();  // column-major: k[24 q + p] = K(p, q)
+    if (in_frame_[e]) rotated = in_local_frames(e, ke[e]);
+    const double* k = in_frame_[e] ? rotated.data() : ke[e].data();  // column-major: k[24 q + p] = K(p, q)
     for (int i = 0; i < 576; ++i) {
       const auto s = slot_[e][i];
       if (s >= 0) v[s] += k[i];

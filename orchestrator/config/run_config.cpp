@@ -565,9 +565,29 @@ void check_face_sets(Reader& in, const YAML::Node& node, const DomainSection& do
                   joined(face_set_names(domain)) + " (or give domain.boundary as a map of them)");
       return;
     }
-    if (kind == v1::SYMMETRY && set->normal_axis < 0)
+    if (kind == v1::SYMMETRY && !geometry::face_set_plane(*domain.mesh, *set))
       in.fail("domain.boundary." + face, b && b.IsMap() ? b[face] : b,
-              "a symmetry face set must lie in a plane x, y or z = constant; '" + face + "' does not");
+              "a symmetry face set must lie in a plane; '" + face + "' does not");
+  }
+}
+
+// The sprouts' mirror images are the 2^k reflections only when the planes are orthogonal (sets
+// on one plane count once); planes at other angles, or two parallel ones, are refused.
+void check_symmetry_planes_meet_at_right_angles(Reader& in, const YAML::Node& b, const DomainSection& domain) {
+  std::vector<std::pair<std::string, geometry::Plane>> planes;
+  for (const auto& [face, kind] : domain.faces) {
+    const geometry::FaceSet* set = domain.mesh->find_face_set(face);
+    const auto p = kind == v1::SYMMETRY && set ? geometry::face_set_plane(*domain.mesh, *set) : std::nullopt;
+    if (!p) continue;
+    for (const auto& [other, q] : planes) {
+      const double c = std::abs(p->normal.dot(q.normal));
+      if (!geometry::same_plane(*p, q) && c > 1e-9)
+        in.fail("domain.boundary." + face, b && b.IsMap() ? b[face] : b,
+                "the symmetry planes '" + other + "' and '" + face + "' meet at " +
+                    format_double(std::round(std::acos(std::min(1.0, c)) * 180 / M_PI * 1e3) / 1e3) +
+                    "° (or are parallel): only mutually orthogonal symmetry planes are supported");
+    }
+    planes.emplace_back(face, *p);
   }
 }
 
@@ -1231,6 +1251,7 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   if (!in.problems().empty()) throw ConfigError(in.problems());
 
   complete_domain(c.domain);
+  check_symmetry_planes_meet_at_right_angles(in, child_of(child_of(root, "domain"), "boundary"), c.domain);
   check_probes(in, root, c);
   if (!in.problems().empty()) throw ConfigError(in.problems());
   *c.growth.mutable_density_scale() = c.density_scale;

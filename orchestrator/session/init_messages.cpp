@@ -29,14 +29,24 @@ std::vector<v1::BoundaryCondition> boundary_conditions(const DomainSection& doma
 std::vector<v1::SymmetryPlane> symmetry_planes(const DomainSection& domain,
                                                const geometry::HexMesh& mesh) {
   std::vector<v1::SymmetryPlane> out;
+  std::vector<geometry::Plane> planes;
   for (const auto& [face, kind] : domain.faces) {
     if (kind != v1::SYMMETRY) continue;
     const geometry::FaceSet* set = mesh.find_face_set(face);
-    if (set == nullptr || set->normal_axis < 0)
-      throw std::invalid_argument("symmetry face '" + face + "' is not an axis-aligned plane");
+    const auto p = set ? geometry::face_set_plane(mesh, *set) : std::nullopt;
+    if (!p) throw std::invalid_argument("symmetry face '" + face + "' is not a plane");
+    bool seen = false;  // face sets on one plane give one mirror plane
+    for (const auto& q : planes) seen = seen || geometry::same_plane(q, *p);
+    if (seen) continue;
+    planes.push_back(*p);
     v1::SymmetryPlane plane;
-    plane.set_axis(static_cast<std::uint32_t>(set->normal_axis));
-    plane.set_coordinate(set->plane_coordinate);
+    if (set->normal_axis >= 0) {
+      plane.set_axis(static_cast<std::uint32_t>(set->normal_axis));
+      plane.set_coordinate(set->plane_coordinate);
+    } else {  // a plane of any orientation
+      for (int c = 0; c < 3; ++c) plane.add_normal(p->normal(c));
+      plane.set_offset(p->offset);
+    }
     out.push_back(plane);
   }
   return out;

@@ -37,3 +37,28 @@ TEST(BoxMesh, RejectsBadInput) {
   std::swap(m.elements[0][0], m.elements[0][6]);  // turns the element inside out
   EXPECT_THROW(validate(m), std::invalid_argument);
 }
+
+// A face set's plane: the axis plane of a box face; for a turned box, the turned plane (normal
+// outward, from the quads); none for a set that bends round a corner.
+TEST(FaceSetPlane, AxisTurnedAndBent) {
+  using namespace angio::geometry;
+  HexMesh m = make_box_mesh({0, 0, 0}, {3, 2, 1}, {3, 2, 1});
+  auto p = face_set_plane(m, *m.find_face_set("x_max"));
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->normal, Vec3(1, 0, 0));
+  EXPECT_EQ(p->offset, 3.0);
+  const Mat3 r = Eigen::AngleAxisd(0.4, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+  for (auto& x : m.nodes) x = r * x;
+  for (auto& f : m.face_sets) f.normal_axis = -1;
+  p = face_set_plane(m, *m.find_face_set("y_min"));
+  ASSERT_TRUE(p);
+  EXPECT_LT((p->normal - r * Vec3(0, -1, 0)).norm(), 1e-14);  // outward
+  EXPECT_NEAR(p->offset, 0.0, 1e-14);
+  EXPECT_TRUE(same_plane(*p, Plane{-p->normal, -p->offset}));
+  EXPECT_FALSE(same_plane(*p, Plane{p->normal, p->offset + 1e-3}));
+  FaceSet bent = *m.find_face_set("x_max");
+  const FaceSet& top = *m.find_face_set("z_max");
+  bent.nodes.insert(bent.nodes.end(), top.nodes.begin(), top.nodes.end());
+  bent.quads.insert(bent.quads.end(), top.quads.begin(), top.quads.end());
+  EXPECT_FALSE(face_set_plane(m, bent));
+}

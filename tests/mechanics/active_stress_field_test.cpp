@@ -231,6 +231,41 @@ TEST(ActiveStressRamp, KnownValues) {
   EXPECT_THROW(active_stress_ramp(1.0, {0, 1, 3, 0}), std::invalid_argument);
 }
 
+// Tilted mirror planes: the field of sprouts turned by R with the planes turned by R is the
+// turned field, σ'(R x) = R σ(x) Rᵀ: exactly for the exact sum; for the production field (the
+// far field's cells are fixed in space, so turning moves sprouts between cells) to its own error.
+TEST(ActiveStressImages, FollowTiltedPlanes) {
+  const Vec3 S(10250, 2750, 1500);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Sprout> sprouts;
+  for (int i = 0; i < 400; ++i) sprouts.push_back({Vec3(S[0] * u(rng), S[1] * u(rng), S[2] * u(rng)), random_unit(rng)});
+  const Mat3 r = rotation(Vec3(1, 2, 3), 0.7);
+  std::vector<Sprout> turned = sprouts;
+  for (auto& s : turned) s.position = r * s.position, s.direction = r * s.direction;
+  for (const bool far : {false, true}) {
+    SproutStressParameters axis, tilted;
+    axis.far_field = tilted.far_field = far;
+    axis.mirror_planes = {{0, S[0]}, {1, S[1]}, {2, S[2]}};
+    for (int a = 0; a < 3; ++a) tilted.mirror_planes.push_back({-1, (r * Vec3::Unit(a)).dot(r * S), r * Vec3::Unit(a)});
+    const SproutStressField plain(sprouts, axis), rotated(turned, tilted);
+    EXPECT_EQ(rotated.source_count(), 8 * sprouts.size());
+    double worst = 0;
+    for (int i = 0; i < 40; ++i) {
+      const Vec3 x(S[0] * u(rng), S[1] * u(rng), S[2] * u(rng));
+      const Mat3 want = r * plain.evaluate(x, false).stress * r.transpose();
+      worst = std::max(worst, rel(rotated.evaluate(r * x, false).stress, want));
+    }
+    std::printf("tilted planes, far field %s: max relative difference from the turned field %.2e\n", far ? "on" : "off", worst);
+    EXPECT_LT(worst, far ? 3e-3 : 1e-11);
+  }
+  SproutStressParameters q;  // planes at 60°: their images are no longer the 2^k reflections
+  q.mirror_planes = {{-1, 0, Vec3(1, 0, 0)}, {-1, 0, Vec3(0.5, std::sqrt(0.75), 0)}};
+  EXPECT_THROW(SproutStressField(sprouts, q), std::invalid_argument);
+  q.mirror_planes = {{-1, 0, Vec3(1, 1, 0)}};  // not a unit normal
+  EXPECT_THROW(SproutStressField(sprouts, q), std::invalid_argument);
+}
+
 TEST(ActiveStressInput, BadInputIsRejectedWithAReason) {
   const Sprout good{{0, 0, 0}, {1, 0, 0}};
   const SproutStressParameters p;

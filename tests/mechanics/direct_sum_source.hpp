@@ -18,8 +18,9 @@ inline std::vector<Sprout> with_images(const std::vector<Sprout>& sprouts, const
       for (int p = 0; p < k; ++p)
         if (mask & (1 << p)) {
           const int a = planes[p].axis;
-          m.position(a) = 2 * planes[p].coordinate - m.position(a);
-          m.direction(a) = -m.direction(a);
+          const Vec3 n = a >= 0 ? Vec3::Unit(a) : planes[p].normal;  // a tilted plane: x − 2 (n·x − c) n
+          m.position -= 2 * (n.dot(m.position) - planes[p].coordinate) * n;
+          m.direction -= 2 * n.dot(m.direction) * n;
         }
       all.push_back(m);
     }

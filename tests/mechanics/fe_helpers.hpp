@@ -41,7 +41,6 @@ inline std::vector<FaceCondition> faces(std::initializer_list<std::pair<const ch
   return f;
 }
 
-// LAC 1/8 model (model.md §1): symmetry at the max faces, x_min clamped.
 // The box's exx, eyy, ezz (model.md §1) of a solve, as angio-run's probes read them.
 struct BoxContraction {
   double exx, eyy, ezz;
@@ -51,6 +50,7 @@ inline BoxContraction contraction(const MechanicsSetup& s, const MechanicsResult
   return {c[0], c[1], c[2]};
 }
 
+// LAC 1/8 model (model.md §1): symmetry at the max faces, x_min clamped.
 inline MechanicsSetup lac_setup(std::array<int, 3> divisions) {
   MechanicsSetup s;
   s.mesh = geometry::make_box_mesh({0, 0, 0}, {10250, 2750, 1500}, divisions);

@@ -603,3 +603,73 @@ TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
                                                            : "eigen sparse lu (non-symmetric tangent)");
   }
 }
+
+// Symmetry planes of any orientation: the LAC eighth turned by a rotation R (its x_max, y_max
+// and, for the oblique turn, z_max planes tilted; the sprouts turned with it) must give the
+// turned solution, u'(R X) = R u(X), node by node. The tilted planes' constraints (local frames
+// at their nodes, Tᵀ K T in the tangent) and the sprouts' mirror images in them are what is
+// tested; without fibres (whose sphere rule is fixed in space) and with the exact σ_A sum the
+// problem is exactly equivariant, so what differs is the Newton tolerance.
+namespace {
+MechanicsResult solve_turned(const Mat3& r, std::vector<Sprout> sprouts) {
+  MechanicsSetup s = lac_setup({7, 2, 2});
+  for (auto& x : s.mesh.nodes) x = r * x;
+  for (auto& f : s.mesh.face_sets) {
+    const Vec3 n = r * Vec3::Unit(f.normal_axis);
+    const bool still_axis = n.cwiseAbs().maxCoeff() > 1 - 1e-15;
+    f.normal_axis = still_axis ? f.normal_axis : -1;  // a turned face is a tilted plane
+  }
+  const Vec3 hi = r * Vec3(10250, 2750, 1500);
+  s.mirror_planes.clear();
+  for (int a = 0; a < 3; ++a) {
+    const Vec3 n = r * Vec3::Unit(a);
+    if (n.cwiseAbs().maxCoeff() > 1 - 1e-15) s.mirror_planes.push_back({a, hi(a)});
+    else s.mirror_planes.push_back({-1, n.dot(hi), n});
+  }
+  for (auto& sp : sprouts) sp.position = r * sp.position, sp.direction = r * sp.direction;
+  auto p = elastic_parameters(3.452e-5, 0.0);
+  p.active.field.magnitude = 1.5e-5;  // MPa: about 70 µm from 30 sprouts, well into the nonlinear range
+  auto b = std::make_unique<FiniteStrainBackend>(direct_sum_factory());
+  b->initialise(s, p);
+  MechanicsLoads l;
+  l.sprouts = sprouts;
+  auto out = b->solve(l, kPublishedDt);
+  EXPECT_TRUE(out.report.converged) << out.report.message;
+  return out;
+}
+}  // namespace
+
+TEST(TiltedSymmetry, ATurnedGelGivesTheTurnedSolution) {
+  const auto sprouts = random_sprouts(30, {0, 0, 0}, {10250, 2750, 1500}, 17);
+  const MechanicsResult ref = solve_turned(Mat3::Identity(), sprouts);
+  const double scale = max_abs(ref.displacement);
+  ASSERT_GT(scale, 0.1);
+  const Mat3 about_z = Eigen::AngleAxisd(0.5236, Vec3::UnitZ()).toRotationMatrix();  // 30°: x, y planes tilt
+  const Mat3 oblique = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();  // all three
+  for (const Mat3& r : {about_z, oblique}) {
+    const MechanicsResult turned = solve_turned(r, sprouts);
+    double worst = 0;
+    for (std::size_t n = 0; n < ref.displacement.size() / 3; ++n) {
+      const Vec3 u(ref.displacement[3 * n], ref.displacement[3 * n + 1], ref.displacement[3 * n + 2]);
+      const Vec3 v(turned.displacement[3 * n], turned.displacement[3 * n + 1], turned.displacement[3 * n + 2]);
+      worst = std::max(worst, (v - r * u).norm());
+    }
+    std::printf("turned gel: max |u' - R u| = %.2e of max |u| = %.3g µm, Newton %d\n", worst, scale,
+                turned.report.newton_iterations);
+    EXPECT_LT(worst, 1e-7 * scale);
+  }
+}
+
+TEST(TiltedSymmetry, ConstraintsRefuseWhatTheyCannotHold) {
+  MechanicsSetup s = lac_setup({2, 1, 1});
+  const Mat3 r = Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix();
+  for (auto& x : s.mesh.nodes) x = r * x;
+  for (auto& f : s.mesh.face_sets) f.normal_axis = f.normal_axis == 2 ? 2 : -1;
+  // A grip on a node of a tilted symmetry plane: the frame and the value would fight.
+  const auto& xmax = s.mesh.find_face_set("x_max")->nodes;
+  std::vector<PrescribedDisplacement> grip{{xmax.front(), 0, 5.0}};
+  EXPECT_THROW(DirichletConstraints(s.mesh, s.faces, grip), std::invalid_argument);
+  // A curved "symmetry plane".
+  s.mesh.nodes[xmax.front()] += Vec3(0, 0, 0) + r * Vec3(50, 0, 0);
+  EXPECT_THROW(DirichletConstraints(s.mesh, s.faces), std::invalid_argument);
+}

@@ -13,6 +13,7 @@
 #include "protocol/service_host.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <thread>
 #include <unistd.h>
@@ -354,4 +355,37 @@ TEST(MechanicsHandler, ADisplacedFaceThatContradictsAnotherConstraintIsRefused) 
   v1::Envelope fixed_with_values = grip_init(50, 0, "free");
   fixed_with_values.mutable_init()->mutable_boundary(0)->add_displacement(1);
   EXPECT_NE(refusal(fixed_with_values).find("only a DISPLACED face has one"), std::string::npos);
+}
+
+TEST(MechanicsHandler, TiltedMirrorPlanesAreCheckedAtInit) {
+  auto refusal = [](const std::function<void(v1::Init&)>& spoil) -> std::string {
+    v1::Envelope e = mechanics::testing::coarse_lac_init(small_config());
+    spoil(*e.mutable_init());
+    MechanicsHandler h(sprout_field_factory());
+    try {
+      h.handle(e);
+    } catch (const protocol::ProtocolError& err) {
+      EXPECT_EQ(err.code(), v1::INVALID_ARGUMENT);
+      return err.what();
+    }
+    return "accepted";
+  };
+  auto tilt = [](v1::SymmetryPlane* p, double nx, double ny, double nz) {
+    p->clear_normal();
+    for (double v : {nx, ny, nz}) p->add_normal(v);
+  };
+  // Plane 0 turned towards y: no longer orthogonal to plane 1 (y = 2750).
+  EXPECT_NE(refusal([&](v1::Init& in) { tilt(in.mutable_symmetry_planes(0), 0.8, 0.6, 0); })
+                .find("symmetry_planes: planes 0 and 1 are not orthogonal"),
+            std::string::npos);
+  EXPECT_NE(refusal([&](v1::Init& in) { tilt(in.mutable_symmetry_planes(0), 2, 0, 0); }).find("a unit vector"),
+            std::string::npos);
+  EXPECT_NE(refusal([&](v1::Init& in) { in.mutable_symmetry_planes(0)->add_normal(1); }).find("3 finite values"),
+            std::string::npos);
+  // The same x plane written as a normal: accepted.
+  EXPECT_EQ(refusal([&](v1::Init& in) {
+              tilt(in.mutable_symmetry_planes(0), 1, 0, 0);
+              in.mutable_symmetry_planes(0)->set_offset(10250);
+            }),
+            "accepted");
 }

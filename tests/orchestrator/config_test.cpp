@@ -477,14 +477,37 @@ TEST_F(ConfigTest, RunIdFollowsPhysicsNotOutputDir) {
   EXPECT_EQ(make_run_id(load(base)).size(), 16u);
 }
 
+// Symmetry planes of any orientation reach mechanics as normal·x = offset; planes that are not
+// mutually orthogonal (here two parallel ones) are refused, naming both.
+TEST_F(ConfigTest, TiltedSymmetryPlanesAndPlanesThatDoNotMeetAtRightAngles) {
+  LoadOptions o;
+  o.program_dir = dir_.string();
+  const RunConfig c = load_config(std::string(ANGIO_CONFIG_DIR) + "/disc_turned.yaml", o);
+  const auto init = mechanics_init(c, *c.domain.mesh);
+  ASSERT_EQ(init.init().symmetry_planes_size(), 2);
+  for (const auto& p : init.init().symmetry_planes()) {
+    ASSERT_EQ(p.normal_size(), 3);
+    const double angle = std::atan2(std::abs(p.normal(1)), std::abs(p.normal(0))) * 180 / M_PI;
+    EXPECT_TRUE(std::abs(angle - 30) < 1e-9 || std::abs(angle - 60) < 1e-9) << angle;  // normals at 120° and 30°
+    EXPECT_NEAR(p.normal(2), 0.0, 1e-12);
+    EXPECT_NEAR(p.offset(), 0.0, 1e-9);  // both planes pass through the disc's axis
+  }
+  auto p = problems("domain: {boundary: {x_min: symmetry, x_max: symmetry}}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("the symmetry planes 'x_max' and 'x_min' meet at 0.0° (or are parallel): only mutually orthogonal"),
+            std::string::npos) << p[0];
+}
+
 TEST_F(ConfigTest, ShippedConfigsAreValid) {
   LoadOptions o;
   o.program_dir = dir_.string();
-  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml", "square_gel.yaml", "lac_angiofe2015.yaml"}) {
+  for (const char* name : {"lac.yaml", "unc.yaml", "sac.yaml", "small.yaml", "square_gel.yaml", "lac_angiofe2015.yaml",
+                           "disc.yaml", "disc_turned.yaml", "anchored_strip.yaml", "lac_feb.yaml"}) {
     const std::string p = std::string(ANGIO_CONFIG_DIR) + "/" + name;
     RunConfig c;
     ASSERT_NO_THROW(c = load_config(p, o)) << p;
-    if (std::string(name) != "small.yaml") {
+    if (std::string(name).rfind("lac", 0) == 0 || std::string(name) == "unc.yaml" || std::string(name) == "sac.yaml" ||
+        std::string(name) == "square_gel.yaml") {
       EXPECT_EQ(c.domain.divisions[0] * c.domain.divisions[1] * c.domain.divisions[2], 784);
       EXPECT_EQ(step_times(c.run).size(), 46u);
     }

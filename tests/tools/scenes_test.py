@@ -20,10 +20,10 @@ import unittest
 ARGS = {}
 
 
-def run_scene(directory, name):
+def run_scene(directory, name, *extra):
     out = os.path.join(directory, name)
     subprocess.run([ARGS["angio_run"], os.path.join(ARGS["configs"], name + ".yaml"), "-q",
-                    "--set", "run.end_time=2", "--set", f"run.output_dir={out}"], check=True)
+                    "--set", "run.end_time=2", "--set", f"run.output_dir={out}", *extra], check=True)
     with open(os.path.join(out, "stats.csv")) as f:
         rows = list(csv.DictReader(f))
     with open(os.path.join(out, "summary.json")) as f:
@@ -61,6 +61,17 @@ class ShippedScenes(unittest.TestCase):
         self.assertEqual(float(last["rim_y_ux"]), 0.0)
         with open(os.path.join(out, "mesh.pvd")) as f:
             self.assertIn("mesh_", f.read())
+
+    def test_disc_turned(self):
+        # The quarter turned by 30°: its cut planes are tilted symmetry planes. A point of the cut
+        # plane cut_a (the turned y = 0) moves in that plane: u·n = 0, n = (−sin 30°, cos 30°, 0).
+        _, rows, summary = run_scene(self.dir, "disc_turned", "--set",
+                                     "probes.edge_a={displacement: [2598.0762113533160, 1500, 1000]}")
+        last = self.check_probes(rows, summary, ["radial_a", "radial_b", "thickness"], ["edge_a"])
+        self.assertGreater(float(last["radial_a"]), 0)
+        u = [float(last[f"edge_a_{c}"]) for c in ("ux", "uy", "uz")]
+        self.assertGreater(abs(u[0]) + abs(u[1]), 0.1)
+        self.assertLess(abs(-0.5 * u[0] + 0.75 ** 0.5 * u[1]), 1e-9 * (abs(u[0]) + abs(u[1])))
 
     def test_anchored_strip(self):
         out, rows, summary = run_scene(self.dir, "anchored_strip")
