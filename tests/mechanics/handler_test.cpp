@@ -333,17 +333,22 @@ TEST(MechanicsHandler, ADisplacedFaceStretchesTheGelAsTheClosedFormSays) {
   for (auto n : mesh.find_face_set("x_max")->nodes) EXPECT_EQ(m.kinematics().displacement(3 * n), 50.0);
 }
 
+namespace {
+// What the handler says to an Init: "accepted", or its INVALID_ARGUMENT reason.
+std::string init_refusal(const v1::Envelope& init) {
+  MechanicsHandler h(sprout_field_factory());
+  try {
+    h.handle(init);
+  } catch (const protocol::ProtocolError& e) {
+    EXPECT_EQ(e.code(), v1::INVALID_ARGUMENT);
+    return e.what();
+  }
+  return "accepted";
+}
+}  // namespace
+
 TEST(MechanicsHandler, ADisplacedFaceThatContradictsAnotherConstraintIsRefused) {
-  auto refusal = [](const v1::Envelope& init) -> std::string {
-    MechanicsHandler h(sprout_field_factory());
-    try {
-      h.handle(init);
-    } catch (const protocol::ProtocolError& e) {
-      EXPECT_EQ(e.code(), v1::INVALID_ARGUMENT);
-      return e.what();
-    }
-    return "accepted";
-  };
+  const auto refusal = init_refusal;
   // x_max's edge with y_min: the symmetry plane holds u_y at 0, the grip moves it by 5.
   EXPECT_NE(refusal(grip_init(50, 5, "symmetry")).find("is held at 0.000000 by one face set and displaced by 5.000000"),
             std::string::npos);
@@ -358,17 +363,10 @@ TEST(MechanicsHandler, ADisplacedFaceThatContradictsAnotherConstraintIsRefused) 
 }
 
 TEST(MechanicsHandler, TiltedMirrorPlanesAreCheckedAtInit) {
-  auto refusal = [](const std::function<void(v1::Init&)>& spoil) -> std::string {
+  auto refusal = [](const std::function<void(v1::Init&)>& spoil) {
     v1::Envelope e = mechanics::testing::coarse_lac_init(small_config());
     spoil(*e.mutable_init());
-    MechanicsHandler h(sprout_field_factory());
-    try {
-      h.handle(e);
-    } catch (const protocol::ProtocolError& err) {
-      EXPECT_EQ(err.code(), v1::INVALID_ARGUMENT);
-      return err.what();
-    }
-    return "accepted";
+    return init_refusal(e);
   };
   auto tilt = [](v1::SymmetryPlane* p, double nx, double ny, double nz) {
     p->clear_normal();
