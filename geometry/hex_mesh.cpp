@@ -104,6 +104,12 @@ std::array<int, 3> box_divisions(const HexMesh& mesh) {
   return n;
 }
 
+const NodeSet* HexMesh::find_node_set(const std::string& name) const {
+  for (const auto& s : node_sets)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
 std::optional<Plane> face_set_plane(const HexMesh& mesh, const FaceSet& set) {
   if (set.normal_axis >= 0 && set.normal_axis <= 2) {
     Plane p;

@@ -20,10 +20,18 @@ struct FaceSet {
   double plane_coordinate = 0;
 };
 
+// Named nodes of a mesh file (FEBio <NodeSet>, gmsh physical points and curves): what probes
+// read. Not part of the Mesh message: the services have no use for them.
+struct NodeSet {
+  std::string name;
+  std::vector<std::uint32_t> nodes;  // sorted, unique
+};
+
 struct HexMesh {
   std::vector<Vec3> nodes;
   std::vector<std::array<std::uint32_t, 8>> elements;
   std::vector<FaceSet> face_sets;
+  std::vector<NodeSet> node_sets;
   std::array<int, 3> divisions{0, 0, 0};  // structured meshes only
 
   std::size_t node_count() const { return nodes.size(); }
@@ -32,6 +40,7 @@ struct HexMesh {
   Hex8Coordinates element_coordinates(std::size_t e) const;
   Hex8Coordinates element_coordinates(std::size_t e, const std::vector<double>& u) const;
   const FaceSet* find_face_set(const std::string& name) const;
+  const NodeSet* find_node_set(const std::string& name) const;
 };
 
 // A structured box [lo, hi] with n = (nx, ny, nz) divisions. Node (i, j, k) has id

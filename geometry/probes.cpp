@@ -92,12 +92,14 @@ ProbeSet::ProbeSet(const HexMesh& mesh, std::vector<ProbeSpec> specs)
 // A node within 1e-9 of the mesh size reads that node alone (a corner reads exactly its u).
 ProbeSet::Weights ProbeSet::locate(const HexMesh& mesh, const ProbeSpec& spec, const ProbePoint& p, Vec3& x) const {
   if (!p.face_set.empty()) {
-    const FaceSet* set = mesh.find_face_set(p.face_set);
-    if (!set || set->nodes.empty()) refuse(spec, "the mesh has no face set '" + p.face_set + "'");
+    const FaceSet* faces = mesh.find_face_set(p.face_set);
+    const NodeSet* named = faces ? nullptr : mesh.find_node_set(p.face_set);
+    const std::vector<std::uint32_t>* nodes = faces ? &faces->nodes : named ? &named->nodes : nullptr;
+    if (!nodes || nodes->empty()) refuse(spec, "the mesh has no face set or node set '" + p.face_set + "'");
     Weights w;
     x = Vec3::Zero();
-    for (auto n : set->nodes) w.push_back({n, 1.0 / double(set->nodes.size())}), x += mesh.nodes[n];
-    x /= double(set->nodes.size());
+    for (auto n : *nodes) w.push_back({n, 1.0 / double(nodes->size())}), x += mesh.nodes[n];
+    x /= double(nodes->size());
     return w;
   }
   if (!p.position.allFinite()) refuse(spec, "the point is not finite");

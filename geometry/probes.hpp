@@ -5,6 +5,8 @@
 // corner reads the node's u exactly; otherwise the hex8 interpolant in the element holding it), or
 // a face set (the mean u of its nodes).
 //
+// A named set is a face set or a node set of the mesh file (its nodes' mean, as for a face set).
+//
 //   displacement  u at point a                              3 columns: NAME_ux, NAME_uy, NAME_uz (µm)
 //   distance      |x_b − x_a|, x = X + u (current)           µm
 //   strain        ((u_b − u_a)·d) / ((X_b − X_a)·d)           d = direction (default: from a to b)
@@ -29,7 +31,7 @@ enum class ProbeKind { Displacement, Distance, Strain, Contraction };
 
 struct ProbePoint {
   Vec3 position = Vec3::Zero();  // reference coordinates, when face_set is empty
-  std::string face_set;          // else: the mean of this face set's nodes
+  std::string face_set;          // else: the mean of the nodes of this face set or node set
   bool operator==(const ProbePoint&) const = default;
 };
 

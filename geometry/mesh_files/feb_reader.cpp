@@ -3,8 +3,8 @@
 //   3.0, 4.0: <febio_spec version="4.0"><Mesh>     <Nodes> <Elements> <Surface> ...
 // <Nodes> holds <node id="N">x,y,z</node>; <Elements type="hex8"> holds <elem id="E">n1,...,n8</elem>
 // (several blocks of each are merged, ids are global); <Surface name="S"> holds
-// <quad4 id="F">n1,n2,n3,n4</quad4>. Everything else (materials, loads, node sets, ...) is not
-// the mesh's business and is skipped.
+// <quad4 id="F">n1,n2,n3,n4</quad4>; <NodeSet name="S"> holds node ids (what probes read).
+// Everything else (materials, loads, element sets, ...) is not the mesh's business and is skipped.
 #include <tinyxml2.h>
 
 #include <cerrno>
@@ -30,6 +30,15 @@ struct FebFile {
   // The element's text as exactly `count` comma- or space-separated numbers.
   template <typename T>
   std::vector<T> numbers(const XMLElement* e, std::size_t count, const char* what) const {
+    std::vector<T> out = list<T>(e, what);
+    if (out.size() != count)
+      fail_at(e, std::string(what) + ": " + std::to_string(out.size()) + " values, expected " + std::to_string(count));
+    return out;
+  }
+
+  // The element's text as comma- or space-separated numbers, however many.
+  template <typename T>
+  std::vector<T> list(const XMLElement* e, const char* what) const {
     const char* text = e->GetText();
     std::vector<T> out;
     std::string_view s = text ? text : "";
@@ -46,8 +55,6 @@ struct FebFile {
       out.push_back(value);
       s.remove_prefix(end);
     }
-    if (out.size() != count)
-      fail_at(e, std::string(what) + ": " + std::to_string(out.size()) + " values, expected " + std::to_string(count));
     return out;
   }
 
@@ -119,6 +126,24 @@ void read_surfaces(const FebFile& f, const XMLElement* mesh, mesh_files::RawMesh
   }
 }
 
+// <NodeSet name="S">: node ids as the text (4.0: "1,2,3") or as <node id="N"/> children (2.5, 3.0).
+void read_node_sets(const FebFile& f, const XMLElement* mesh, mesh_files::RawMesh& raw) {
+  for (const XMLElement* s = mesh->FirstChildElement("NodeSet"); s; s = s->NextSiblingElement("NodeSet")) {
+    const char* name = s->Attribute("name");
+    if (!name || !*name) f.fail_at(s, "<NodeSet> without a name");
+    mesh_files::RawNodeSet set{name, s->GetLineNum(), {}};
+    if (s->FirstChildElement()) {
+      for (const XMLElement* n = s->FirstChildElement(); n; n = n->NextSiblingElement()) {
+        if (std::string_view(n->Name()) != "node") f.fail_at(n, "<" + std::string(n->Name()) + "> inside <NodeSet>");
+        set.nodes.push_back({f.id(n, "<node>"), n->GetLineNum()});
+      }
+    } else {
+      for (auto id : f.list<std::uint64_t>(s, "node set")) set.nodes.push_back({id, s->GetLineNum()});
+    }
+    raw.node_sets.push_back(std::move(set));
+  }
+}
+
 }  // namespace
 
 HexMesh read_feb(const std::string& path) {
@@ -136,6 +161,7 @@ HexMesh read_feb(const std::string& path) {
   read_nodes(f, mesh, raw);
   read_elements(f, mesh, raw);
   read_surfaces(f, mesh, raw);
+  read_node_sets(f, mesh, raw);
   return mesh_files::assemble(raw);
 }
 

@@ -2,8 +2,9 @@
 // $Entities (which surface entity belongs to which physical surface), $Nodes and $Elements in
 // entity blocks. Hexahedra (type 5) of the 3D blocks become the elements; quadrangles (type 3) of
 // surface entities in a physical surface become that surface's face set, named by
-// $PhysicalNames (or "surface_TAG" when unnamed). Other sections are skipped. gmsh's hexahedron
-// node order is VTK's.
+// $PhysicalNames (or "surface_TAG" when unnamed); the nodes of a physical point or curve become a
+// node set of its name (what probes read). Other sections are skipped. gmsh's hexahedron node
+// order is VTK's.
 #include <cctype>
 #include <charconv>
 #include <fstream>
@@ -108,6 +109,9 @@ struct MshFile {
   std::map<int, std::string> surface_names;             // physical tag (dim 2) -> name
   std::map<int, std::vector<int>> surface_physicals;    // surface entity -> physical tags
   std::map<int, std::size_t> set_of_physical;           // physical tag -> raw.face_sets index
+  std::map<int, std::string> node_set_names;            // physical tag (dim 0, 1) -> name
+  std::map<std::pair<int, int>, std::vector<int>> low_physicals;  // (dim 0/1, entity) -> physical tags
+  std::map<int, std::size_t> node_set_of_physical;      // physical tag (dim 0, 1) -> raw.node_sets index
 
   explicit MshFile(const std::string& path) : t(path) { raw.path = path; }
 
@@ -130,6 +134,7 @@ struct MshFile {
       std::string name = t.word("a physical name");
       if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);
       if (dim == 2) surface_names[tag] = name;
+      if (dim == 0 || dim == 1) node_set_names[tag] = name;
     }
     t.expect("$EndPhysicalNames");
   }
@@ -138,9 +143,10 @@ struct MshFile {
     std::array<int, 4> counts{};
     for (int& c : counts) c = t.number<int>("an entity count");
     for (int i = 0; i < counts[0]; ++i) {  // points: tag x y z physicals
-      t.number<int>("a point tag");
+      const int tag = t.number<int>("a point tag");
       for (int k = 0; k < 3; ++k) t.number<double>("a point coordinate");
-      skip_list("point physical tags");
+      const std::vector<int> physicals = list("point physical tags");
+      if (!physicals.empty()) low_physicals[{0, tag}] = physicals;
     }
     for (int dim = 1; dim <= 3; ++dim)
       for (int i = 0; i < counts[dim]; ++i) {  // tag, bounding box, physicals, bounding entities
@@ -148,6 +154,7 @@ struct MshFile {
         for (int k = 0; k < 6; ++k) t.number<double>("an entity bounding box");
         const std::vector<int> physicals = list("entity physical tags");
         if (dim == 2 && !physicals.empty()) surface_physicals[tag] = physicals;
+        if (dim == 1 && !physicals.empty()) low_physicals[{1, tag}] = physicals;
         skip_list("bounding entities");
       }
     t.expect("$EndEntities");
@@ -210,6 +217,7 @@ struct MshFile {
     if (face_set && type != 3)
       fail(t.path(), block_line, "physical surface of entity " + std::to_string(entity) + " is meshed with " + type_name(type) +
                                      ": a boundary set must be made of quadrangles (faces of hex8 elements)");
+    const auto low = dim < 2 ? low_physicals.find({dim, entity}) : low_physicals.end();
     for (std::size_t i = 0; i < count; ++i) {
       const int line = t.line();
       const std::uint64_t tag = t.number<std::uint64_t>("an element tag");
@@ -218,7 +226,22 @@ struct MshFile {
       if (dim == 3) raw.elements.push_back({tag, n, line});
       if (face_set)
         for (int physical : physicals->second) add_face(physical, {{n[0], n[1], n[2], n[3]}, line}, block_line);
+      if (low != low_physicals.end())
+        for (int physical : low->second)
+          for (int a = 0; a < per; ++a) add_node(physical, n[a], line, block_line);
     }
+  }
+
+  // A physical point or curve: the nodes of its elements become the node set of that name
+  // (or "nodes_TAG" when unnamed).
+  void add_node(int physical, std::uint64_t node, int line, int block_line) {
+    auto it = node_set_of_physical.find(physical);
+    if (it == node_set_of_physical.end()) {
+      const auto name = node_set_names.find(physical);
+      raw.node_sets.push_back({name != node_set_names.end() ? name->second : "nodes_" + std::to_string(physical), block_line, {}});
+      it = node_set_of_physical.emplace(physical, raw.node_sets.size() - 1).first;
+    }
+    raw.node_sets[it->second].nodes.push_back({node, line});
   }
 
   void add_face(int physical, const mesh_files::RawQuad& q, int line) {

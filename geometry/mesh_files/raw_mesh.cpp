@@ -159,6 +159,21 @@ void add_face_sets(const RawMesh& raw, const Indexed& ix, HexMesh& mesh, double 
   }
 }
 
+// Node sets: every id a node of the file; a name no face set or other node set has (a probe names
+// either by it).
+void add_node_sets(const RawMesh& raw, const Indexed& ix, HexMesh& mesh) {
+  for (const RawNodeSet& rs : raw.node_sets) {
+    if (mesh.find_face_set(rs.name) || mesh.find_node_set(rs.name))
+      fail(raw.path, rs.line, "node set '" + rs.name + "': a face set or node set has this name already");
+    if (rs.nodes.empty()) fail(raw.path, rs.line, "node set '" + rs.name + "' has no nodes");
+    NodeSet s{rs.name, {}};
+    for (const auto& [id, line] : rs.nodes) s.nodes.push_back(ix.node(id, line, "node set '" + rs.name + "'"));
+    std::sort(s.nodes.begin(), s.nodes.end());
+    s.nodes.erase(std::unique(s.nodes.begin(), s.nodes.end()), s.nodes.end());
+    mesh.node_sets.push_back(std::move(s));
+  }
+}
+
 }  // namespace
 
 HexMesh assemble(const RawMesh& raw) {
@@ -169,6 +184,7 @@ HexMesh assemble(const RawMesh& raw) {
   check_duplicate_positions(raw, mesh, tol);  // first: coincident nodes also make elements degenerate
   add_elements(raw, ix, mesh);
   add_face_sets(raw, ix, mesh, tol);
+  add_node_sets(raw, ix, mesh);
   mesh.divisions = box_divisions(mesh);
   return mesh;
 }

@@ -35,11 +35,18 @@ struct RawFaceSet {
   std::vector<RawQuad> quads;
 };
 
+struct RawNodeSet {
+  std::string name;
+  int line;
+  std::vector<std::pair<std::uint64_t, int>> nodes;  // file node id, line
+};
+
 struct RawMesh {
   std::string path;  // for the messages
   std::vector<RawNode> nodes;
   std::vector<RawElement> elements;
   std::vector<RawFaceSet> face_sets;
+  std::vector<RawNodeSet> node_sets;
 };
 
 // "PATH:LINE: what" (LINE omitted when 0).

@@ -124,6 +124,25 @@ TEST_F(MeshFile, GmshFileFromItsGeoScript) {
     EXPECT_NEAR(area, want, 1e-6) << f.name;
   }
   EXPECT_NO_THROW(validate(m));
+  // The physical point and curve are node sets: the origin, and the 5 nodes of the edge y = z = 0.
+  ASSERT_EQ(m.node_sets.size(), 2u);
+  const NodeSet* origin = m.find_node_set("origin");
+  const NodeSet* edge = m.find_node_set("bottom_front_edge");
+  ASSERT_TRUE(origin && edge);
+  ASSERT_EQ(origin->nodes.size(), 1u);
+  EXPECT_EQ(m.nodes[origin->nodes[0]], Vec3::Zero());
+  ASSERT_EQ(edge->nodes.size(), 5u);
+  for (auto n : edge->nodes) EXPECT_TRUE(m.nodes[n](1) == 0 && m.nodes[n](2) == 0) << m.nodes[n].transpose();
+}
+
+// FEBio node sets in both syntaxes: 4.0's id list as the text, 2.5's <node id> children.
+TEST_F(MeshFile, FebioNodeSets) {
+  const HexMesh m4 = read_mesh_file(write("sets4.feb", feb(kNodes, elements(), "    <NodeSet name=\"top\">7,8,9,10,11,12</NodeSet>\n")));
+  ASSERT_EQ(m4.node_sets.size(), 1u);
+  EXPECT_EQ(m4.node_sets[0].nodes, (std::vector<std::uint32_t>{6, 7, 8, 9, 10, 11}));
+  const HexMesh m25 = read_mesh_file(write("sets25.feb", feb(kNodes, elements(),
+      "    <NodeSet name=\"corner\">\n      <node id=\"12\"/>\n      <node id=\"1\"/>\n    </NodeSet>\n", "2.5", "Geometry")));
+  EXPECT_EQ(m25.find_node_set("corner")->nodes, (std::vector<std::uint32_t>{0, 11}));
 }
 
 TEST_F(MeshFile, EveryRefusalNamesTheFileAndTheLine) {
@@ -156,6 +175,11 @@ TEST_F(MeshFile, EveryRefusalNamesTheFileAndTheLine) {
       {"broken.feb", "<febio_spec version=\"4.0\">\n<Mesh>\n</febio_spec>\n", "broken.feb:", "not well-formed XML"},
       {"tri.feb", feb(kNodes, elements(), "    <Surface name=\"t\">\n      <tri3 id=\"1\">1,2,4</tri3>\n    </Surface>\n"),
        "tri.feb:26:", "only quad4 faces"},
+      {"setnode.feb", feb(kNodes, elements(), "    <NodeSet name=\"s\">\n      <node id=\"1\"/>\n      <node id=\"99\"/>\n    </NodeSet>\n"),
+       "setnode.feb:27:", "node set 's' names node 99"},
+      {"setname.feb", feb(kNodes, elements(), "    <NodeSet name=\"x_min\">1</NodeSet>\n"), "setname.feb:25:",
+       "node set 'x_min': a face set or node set has this name already"},
+      {"setempty.feb", feb(kNodes, elements(), "    <NodeSet name=\"s\"></NodeSet>\n"), "setempty.feb:25:", "has no nodes"},
       {"v2.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n", "v2.msh:2:", "export version 4.1"},
       {"binary.msh", "$MeshFormat\n4.1 1 8\n$EndMeshFormat\n", "binary.msh:2:", "binary"},
       {"tets.msh",

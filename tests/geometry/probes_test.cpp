@@ -98,7 +98,7 @@ TEST(Probes, RefusalsNameTheProbeAndTheReason) {
   EXPECT_EQ(r.first, "far");
   EXPECT_EQ(r.second, "the point (4, 1, 0.5) is outside the mesh");
   r = refusal({{"rim", ProbeKind::Displacement, {Vec3::Zero(), "rim"}, {}, {}}});
-  EXPECT_EQ(r.second, "the mesh has no face set 'rim'");
+  EXPECT_EQ(r.second, "the mesh has no face set or node set 'rim'");
   r = refusal({{"same", ProbeKind::Strain, {Vec3(1, 1, 0.5), ""}, {Vec3(1, 1, 0.5), ""}, {}}});
   EXPECT_NE(r.second.find("the direction is zero"), std::string::npos) << r.second;
   r = refusal({{"across", ProbeKind::Strain, {Vec3(1, 1, 0.5), ""}, {Vec3(2, 1, 0.5), ""}, Vec3(0, 1, 0)}});

@@ -227,7 +227,7 @@ TEST_F(ConfigTest, ProbesAddToTheBoxContractionAndSayWhatIsWrongWhere) {
   EXPECT_NE(p[3].find("probes.\"e f\": a probe name is letters, digits and _"), std::string::npos) << p[3];
   p = problems("probes:\n  a: {displacement: rim}\n");
   ASSERT_EQ(p.size(), 1u);
-  EXPECT_NE(p[0].find("probes.a: the mesh has no face set 'rim'"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("probes.a: the mesh has no face set or node set 'rim'"), std::string::npos) << p[0];
 }
 
 TEST_F(ConfigTest, ADisplacedFaceCarriesItsDisplacementToTheInit) {
@@ -300,6 +300,14 @@ TEST_F(ConfigTest, MeshFileAndItsFaceSets) {
   p = problems("domain: {mesh: nowhere.msh}\n");
   ASSERT_EQ(p.size(), 1u);
   EXPECT_NE(p[0].find("domain.mesh: " + (dir_ / "nowhere.msh").string() + ": cannot open"), std::string::npos) << p[0];
+  // A node set of the file is a probe's set too (its nodes' mean), like a face set.
+  std::string with_set = box.text;
+  with_set.replace(with_set.find("</Mesh>"), 7, "<NodeSet name=\"marks\">1,6</NodeSet>\n</Mesh>");
+  std::ofstream(dir_ / "marked.feb") << with_set;
+  const RunConfig marked = load("domain: {mesh: marked.feb, boundary: LAC}\nprobes: {m: {displacement: marks}, gap: {distance: [marks, x_max]}}\n");
+  EXPECT_EQ(marked.probe_set->columns().size(), 3u + 3u + 1u);  // exx, eyy, ezz (a box), m_u*, gap
+  const std::vector<double> u(3 * marked.domain.mesh->node_count(), 0.5);
+  EXPECT_NEAR(marked.probe_set->evaluate(u)[6], std::sqrt(1.25), 1e-15);  // (0,0,0) and (2,1,0): mean (1, .5, 0); x_max: (2, .5, .5)
 }
 
 TEST_F(ConfigTest, YamlSyntaxErrorHasItsPosition) {

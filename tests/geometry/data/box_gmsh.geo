@@ -1,5 +1,6 @@
 // A 1000 x 500 x 300 µm hexahedral box in gmsh 4 (transfinite, recombined, extruded), with the six
-// faces as named physical surfaces: the fixture of tests/geometry/mesh_file_test.cpp.
+// faces as named physical surfaces, and a corner point and an edge as named node sets (a physical
+// point and a physical curve): the fixture of tests/geometry/mesh_file_test.cpp.
 //   gmsh -3 -format msh41 box_gmsh.geo -o box_gmsh.msh
 SetFactory("Built-in");
 Point(1) = {0, 0, 0}; Point(2) = {1000, 0, 0}; Point(3) = {1000, 500, 0}; Point(4) = {0, 500, 0};
@@ -16,3 +17,5 @@ Physical Surface("x_max") = {out[3]};
 Physical Surface("y_max") = {out[4]};
 Physical Surface("x_min") = {out[5]};
 Physical Volume("gel") = {out[1]};
+Physical Point("origin") = {1};
+Physical Curve("bottom_front_edge") = {1};
