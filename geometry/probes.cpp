@@ -23,7 +23,7 @@ std::string coordinates(const Vec3& x) {
   return s;
 }
 
-std::string where(const ProbePoint& p) { return p.face_set.empty() ? coordinates(p.position) : "face set " + p.face_set; }
+std::string where(const ProbePoint& p) { return p.set.empty() ? coordinates(p.position) : "set " + p.set; }
 
 std::string meaning(const ProbeSpec& s, const Vec3& direction) {
   const std::string ab = " from " + where(s.a) + " to " + where(s.b);
@@ -91,11 +91,11 @@ ProbeSet::ProbeSet(const HexMesh& mesh, std::vector<ProbeSpec> specs)
 
 // A node within 1e-9 of the mesh size reads that node alone (a corner reads exactly its u).
 ProbeSet::Weights ProbeSet::locate(const HexMesh& mesh, const ProbeSpec& spec, const ProbePoint& p, Vec3& x) const {
-  if (!p.face_set.empty()) {
-    const FaceSet* faces = mesh.find_face_set(p.face_set);
-    const NodeSet* named = faces ? nullptr : mesh.find_node_set(p.face_set);
+  if (!p.set.empty()) {
+    const FaceSet* faces = mesh.find_face_set(p.set);
+    const NodeSet* named = faces ? nullptr : mesh.find_node_set(p.set);
     const std::vector<std::uint32_t>* nodes = faces ? &faces->nodes : named ? &named->nodes : nullptr;
-    if (!nodes || nodes->empty()) refuse(spec, "the mesh has no face set or node set '" + p.face_set + "'");
+    if (!nodes || nodes->empty()) refuse(spec, "the mesh has no face set or node set '" + p.set + "'");
     Weights w;
     x = Vec3::Zero();
     for (auto n : *nodes) w.push_back({n, 1.0 / double(nodes->size())}), x += mesh.nodes[n];

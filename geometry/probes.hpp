@@ -30,8 +30,8 @@ namespace angio::geometry {
 enum class ProbeKind { Displacement, Distance, Strain, Contraction };
 
 struct ProbePoint {
-  Vec3 position = Vec3::Zero();  // reference coordinates, when face_set is empty
-  std::string face_set;          // else: the mean of the nodes of this face set or node set
+  Vec3 position = Vec3::Zero();  // reference coordinates, when `set` is empty
+  std::string set;               // else: the mean of the nodes of this face set or node set
   bool operator==(const ProbePoint&) const = default;
 };
 

@@ -620,7 +620,7 @@ void read_domain(Reader& in, const YAML::Node& node, DomainSection& domain, cons
 
 // --- probes (geometry/probes.hpp) ---------------------------------------------------------------
 
-// A probe's point: [x, y, z] in µm (reference coordinates) or the name of a face set.
+// A probe's point: [x, y, z] in µm (reference coordinates) or the name of a face set or node set.
 std::optional<geometry::ProbePoint> read_probe_point(Reader& in, const YAML::Node& n, const std::string& path) {
   if (n.IsScalar()) return geometry::ProbePoint{geometry::Vec3::Zero(), n.Scalar()};
   auto v = in.numbers(n, path, 3);
@@ -649,7 +649,7 @@ std::optional<geometry::ProbeSpec> read_probe(Reader& in, const std::string& nam
     spec.a = *a;
   } else {
     if (!where.IsSequence() || where.size() != 2) {
-      in.fail(wpath, where, "must be a list of two points, each [x, y, z] or a face set name");
+      in.fail(wpath, where, "must be a list of two points, each [x, y, z] or the name of a face set or node set");
       return std::nullopt;
     }
     auto a = read_probe_point(in, where[0], wpath + "[0]"), b = read_probe_point(in, where[1], wpath + "[1]");
@@ -1105,8 +1105,8 @@ void emit_domain_physics(YAML::Emitter& out, const DomainSection& d) {
 }
 
 void emit_probe_point(YAML::Emitter& out, const geometry::ProbePoint& p) {
-  if (!p.face_set.empty()) {
-    out << p.face_set;
+  if (!p.set.empty()) {
+    out << p.set;
     return;
   }
   out << YAML::Flow << YAML::BeginSeq;
