@@ -37,6 +37,7 @@ add_library(angio_protocol
   service_client.cpp
   trace.cpp
   network_reference.cpp
+  kinematics_reference.cpp
   resource_limits.cpp
   boundary_conditions.cpp
   reply_checks.cpp

@@ -3,23 +3,9 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "protocol/kinematics_reference.hpp"
+
 namespace angio::orchestrator {
-
-namespace {
-
-// Folds one more solve of the same step into the kinematics growth will get: the increments add
-// up, the totals are the latest.
-void add_solve(v1::Kinematics& step_total, const v1::Kinematics& next) {
-  auto* increment = step_total.mutable_displacement_increment();
-  const auto& add = next.displacement_increment();
-  if (increment->size() == add.size())
-    for (int k = 0; k < add.size(); ++k) increment->Set(k, increment->Get(k) + add.Get(k));
-  *step_total.mutable_displacement() = next.displacement();
-  *step_total.mutable_deformation_gradient() = next.deformation_gradient();
-  *step_total.mutable_jacobian() = next.jacobian();
-}
-
-}  // namespace
 
 SerialLockstep::SerialLockstep(std::vector<double> step_times, std::uint32_t solves_per_step)
     : times_(std::move(step_times)), solves_per_step_(solves_per_step) {
@@ -42,9 +28,12 @@ void SerialLockstep::replay(const StepResult& result) {
   if (!result.solves.empty()) carry(result.solves);
 }
 
+// The step's solves folded (protocol/kinematics_reference.hpp: the one fold, which slim traces
+// rely on): the increments add up, the totals are the latest.
 void SerialLockstep::carry(const std::vector<v1::MechanicsReply>& solves) {
-  kinematics_ = solves.front().kinematics();
-  for (std::size_t i = 1; i < solves.size(); ++i) add_solve(kinematics_, solves[i].kinematics());
+  std::vector<const v1::Kinematics*> k;
+  for (const auto& s : solves) k.push_back(&s.kinematics());
+  kinematics_ = protocol::step_kinematics(k);
   have_kinematics_ = true;
 }
 

@@ -1,5 +1,6 @@
 #include "orchestrator/session/services.hpp"
 
+#include "protocol/kinematics_reference.hpp"
 #include "protocol/network_reference.hpp"
 #include "protocol/reply_checks.hpp"
 #include "protocol/resource_limits.hpp"
@@ -165,16 +166,39 @@ void Services::start(const std::string& run_id,
 
 void Services::record(const protocol::WireEvent& e) {
   if (!recording_) return;  // run.trace: off
-  const bool frame_network = e.direction == v1::REPLY && e.envelope->has_growth_reply() &&
-                             e.envelope->growth_reply().has_network() && !network_frame_file_.empty();
-  if (!frame_network || config_.run.trace != "slim") {
+  if (config_.run.trace != "slim") {
     recording_->write(e.channel, e.direction, *e.envelope, e.wire_bytes, e.sent_unix, e.received_unix);
     return;
   }
-  v1::Envelope slim = *e.envelope;
-  protocol::slim_network(*slim.mutable_growth_reply(), network_frame_file_);
-  network_frame_file_.clear();
-  recording_->write(e.channel, e.direction, slim, e.wire_bytes, e.sent_unix, e.received_unix);
+  recording_->write(e.channel, e.direction, slimmed(e), e.wire_bytes, e.sent_unix, e.received_unix);
+}
+
+void Services::replayed_solves(std::uint32_t step, const std::vector<v1::MechanicsReply>& solves) {
+  if (solves.empty()) return;
+  solves_step_ = step;
+  solves_.clear();
+  for (const auto& s : solves) solves_.push_back(s.kinematics());
+}
+
+// A slim trace keeps by reference what it holds elsewhere: a frame reply's network (the .vtp
+// frame has it) and a GrowthStep's kinematics (the previous step's mechanics replies fold to them).
+v1::Envelope Services::slimmed(const protocol::WireEvent& e) {
+  v1::Envelope out = *e.envelope;
+  if (e.direction == v1::REPLY && out.has_mechanics_reply()) {
+    if (out.step() != solves_step_) solves_.clear(), solves_step_ = out.step();
+    solves_.push_back(out.mechanics_reply().kinematics());
+  }
+  if (e.direction == v1::REQUEST && out.has_growth_step() && !solves_.empty()) {
+    std::vector<const v1::Kinematics*> solves;
+    for (const auto& k : solves_) solves.push_back(&k);
+    protocol::slim_kinematics(*out.mutable_growth_step(), solves_step_, solves);
+  }
+  if (e.direction == v1::REPLY && out.has_growth_reply() && out.growth_reply().has_network() &&
+      !network_frame_file_.empty()) {
+    protocol::slim_network(*out.mutable_growth_reply(), network_frame_file_);
+    network_frame_file_.clear();
+  }
+  return out;
 }
 
 void Services::start_failed(const ServiceFailure& e) const {

@@ -89,6 +89,9 @@ class Services final : public CoupledServices {
   // slim trace (run.trace: slim) records the reference instead of the network.
   // Empty: the network is recorded in full. Holds for one reply.
   void expect_network_frame(std::string file) { network_frame_file_ = std::move(file); }
+  // A resumed run: the recorded solves of a replayed step, which the next GrowthStep's
+  // kinematics reference in a slim trace, as in the run that recorded them.
+  void replayed_solves(std::uint32_t step, const std::vector<v1::MechanicsReply>& solves);
   // Of the last GrowthReply received (for the summary of a run that stopped mid-step).
   const v1::GrowthStatistics& last_growth() const { return last_growth_; }
 
@@ -108,6 +111,7 @@ class Services final : public CoupledServices {
   [[noreturn]] void fail(const Member& from, FailureKind kind, const std::string& what) const;
   [[noreturn]] void start_failed(const ServiceFailure& e) const;
   void record(const protocol::WireEvent& e);
+  v1::Envelope slimmed(const protocol::WireEvent& e);
 
   const RunConfig& config_;
   const geometry::HexMesh& mesh_;
@@ -123,6 +127,10 @@ class Services final : public CoupledServices {
   std::string last_request_ = "init";
   v1::GrowthStatistics last_growth_;
   std::string network_frame_file_;
+  // The last recorded step's mechanics reply kinematics: the next GrowthStep's, which a slim
+  // trace records as a reference to them.
+  std::uint32_t solves_step_ = 0;
+  std::vector<v1::Kinematics> solves_;
 };
 
 }  // namespace angio::orchestrator

@@ -179,6 +179,7 @@ void Session::open_or_reopen() {
   for (const RecordedStep& recorded : resume_->steps) {
     const StepResult result = recorded.result();
     scheme_->replay(result);
+    services_.replayed_solves(result.step.index, result.solves);  // a slim trace refers to them next
     notify([&](RunObserver& o) { o.step_replayed(result); });
   }
 }

@@ -2,9 +2,33 @@
 
 #include <iomanip>
 
+#include "protocol/kinematics_reference.hpp"
 #include "protocol/network_reference.hpp"
 
 namespace angio::trace_tool {
+
+namespace {
+
+// A slim trace's GrowthStep names the mechanics replies of a step, recorded before it (just
+// before: the scan goes back until an earlier step's mechanics record): their fold is its
+// kinematics.
+void restore_kinematics(const protocol::Trace& trace, std::size_t before, v1::GrowthStep& request) {
+  const std::uint32_t step = request.kinematics_reference().step();
+  std::vector<v1::Kinematics> kept;  // latest first
+  for (std::size_t j = before; j-- > 0;) {
+    const auto& r = trace.records[j];
+    if (r.channel() != "mechanics") continue;
+    v1::Envelope e = protocol::record_envelope(r);
+    if (e.step() < step) break;
+    if (r.direction() == v1::REPLY && e.has_mechanics_reply() && e.step() == step)
+      kept.push_back(std::move(*e.mutable_mechanics_reply()->mutable_kinematics()));
+  }
+  std::vector<const v1::Kinematics*> solves;
+  for (auto k = kept.rbegin(); k != kept.rend(); ++k) solves.push_back(&*k);
+  protocol::restore_kinematics(request, solves);
+}
+
+}  // namespace
 
 ReplayResult replay(const protocol::Trace& trace, const std::string& channel, protocol::ServiceClient& client,
                     const Tolerance& tol) {
@@ -12,7 +36,16 @@ ReplayResult replay(const protocol::Trace& trace, const std::string& channel, pr
   const auto& records = trace.records;
   for (std::size_t i = 0; i < records.size(); ++i) {
     if (records[i].channel() != channel || records[i].direction() != v1::REQUEST) continue;
-    const v1::Envelope request = protocol::record_envelope(records[i]);
+    v1::Envelope request = protocol::record_envelope(records[i]);
+    if (request.growth_step().has_kinematics_reference()) {
+      try {
+        restore_kinematics(trace, i, *request.mutable_growth_step());
+      } catch (const std::exception& e) {
+        result.failure = "request " + std::to_string(result.requests + 1) + " (growth_step, step " +
+                         std::to_string(request.step()) + "): " + e.what();
+        return result;
+      }
+    }
     // The recorded answer is the next record on the same channel.
     std::size_t j = i + 1;
     while (j < records.size() && records[j].channel() != channel) ++j;

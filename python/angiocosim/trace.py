@@ -9,6 +9,10 @@
                 print(e.step, e.mechanics_reply.kinematics.displacement[:3])  # u of node 0
         print(t.complete, t.problem)              # known once the records are read
 
+In a slim trace (the default) a frame's GrowthReply has a network_reference instead of its network
+(the .vtp frame holds it) and a GrowthStep a kinematics_reference instead of its kinematics (the
+previous step's mechanics replies, folded: docs/protocol.md, "Traces").
+
 File layout (docs/protocol.md, "Traces"): the 8 bytes `ANGIOTR1`; the TraceHeader; then one
 TraceRecord per message and a last one holding only TraceEnd. Each message is preceded by its
 length as a protobuf varint and ends with a fixed64 checksum field (7 in the header, 8 in a

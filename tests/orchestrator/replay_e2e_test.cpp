@@ -41,17 +41,27 @@ Output replay(const std::string& trace, const std::string& channel, const std::s
 
 }  // namespace
 
+// The slim trace keeps each GrowthStep's kinematics as a reference to the previous step's
+// mechanics replies (one of them, or with two solves per step their fold): the growth replay
+// rebuilds them from the trace, so it too matches with zero difference.
 TEST(ReplayE2e, RecordedRealRunReplaysWithZeroDifference) {
   const std::string dir = angio::test::make_temp_dir("angio-replay");
-  const std::string run = dir + "/run";
-  const Output r = run_command(std::string(ANGIO_RUN_EXE) + " " + ANGIO_CONFIG_DIR + "/small.yaml --quiet --set run.output_dir=" + run);
-  ASSERT_EQ(r.status, 0) << r.text;
-  for (const auto& [channel, exe] : {std::pair<std::string, std::string>{"mechanics", ANGIO_MECHANICS_EXE},
-                                     {"growth", ANGIO_GROWTH_EXE}}) {
-    const Output o = replay(run + "/trace.pb", channel, exe, dir);
-    EXPECT_EQ(o.status, 0) << o.text;
-    EXPECT_NE(o.text.find("replay matches (atol 0, rtol 0)"), std::string::npos) << o.text;
-    EXPECT_EQ(o.text.find("FAILED"), std::string::npos) << o.text;
+  for (const std::string solves : {"1", "2"}) {
+    const std::string run = dir + "/run" + solves;
+    const Output r = run_command(std::string(ANGIO_RUN_EXE) + " " + ANGIO_CONFIG_DIR +
+                                 "/small.yaml --quiet --set coupling.solves_per_step=" + solves + " --set run.output_dir=" + run);
+    ASSERT_EQ(r.status, 0) << r.text;
+    const Output json = run_command(std::string(ANGIO_TRACE_EXE) + " json " + run + "/trace.pb");
+    EXPECT_TRUE(json.text.find("kinematicsReference") != std::string::npos ||
+                json.text.find("kinematics_reference") != std::string::npos)
+        << "the slim trace keeps the growth requests' kinematics by reference";
+    for (const auto& [channel, exe] : {std::pair<std::string, std::string>{"mechanics", ANGIO_MECHANICS_EXE},
+                                       {"growth", ANGIO_GROWTH_EXE}}) {
+      const Output o = replay(run + "/trace.pb", channel, exe, dir);
+      EXPECT_EQ(o.status, 0) << solves << " solves per step, " << channel << ": " << o.text;
+      EXPECT_NE(o.text.find("replay matches (atol 0, rtol 0)"), std::string::npos) << o.text;
+      EXPECT_EQ(o.text.find("FAILED"), std::string::npos) << o.text;
+    }
   }
   fs::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "protocol/kinematics_reference.hpp"
 #include "protocol/trace.hpp"
 
 using namespace angio::protocol;
@@ -170,4 +171,40 @@ TEST(Trace, AFullDiskFailsTheWriteWithItsReason) {
   } catch (const TraceWriteError& e) {
     EXPECT_EQ(std::string(e.what()), "trace /dev/full: cannot flush: No space left on device");
   }
+}
+
+// Slim traces keep a GrowthStep's kinematics as a reference to the previous step's mechanics
+// replies: the fold of two solves (increments summed, totals the last's) round-trips exactly,
+// and a reference that does not fit the replies it names is refused.
+TEST(KinematicsReference, SlimAndRestoreTheFoldOfAStepsSolves) {
+  auto kin = [](double base) {
+    v1::Kinematics k;
+    for (int i = 0; i < 6; ++i) k.add_displacement(base + i), k.add_displacement_increment(0.1 * base + i);
+    for (int i = 0; i < 18; ++i) k.add_deformation_gradient(1 + 0.01 * base * i);
+    for (int i = 0; i < 2; ++i) k.add_jacobian(1 + 0.001 * base);
+    return k;
+  };
+  const v1::Kinematics a = kin(1), b = kin(2);
+  const std::vector<const v1::Kinematics*> solves{&a, &b};
+  const v1::Kinematics folded = angio::protocol::step_kinematics(solves);
+  EXPECT_EQ(folded.displacement(3), b.displacement(3));
+  EXPECT_EQ(folded.displacement_increment(3), a.displacement_increment(3) + b.displacement_increment(3));
+  v1::GrowthStep request;
+  *request.mutable_kinematics() = folded;
+  ASSERT_TRUE(angio::protocol::slim_kinematics(request, 7, solves));
+  EXPECT_FALSE(request.has_kinematics());
+  EXPECT_EQ(request.kinematics_reference().step(), 7u);
+  EXPECT_EQ(request.kinematics_reference().solves(), 2u);
+  v1::GrowthStep restored = request;
+  angio::protocol::restore_kinematics(restored, solves);
+  EXPECT_EQ(restored.kinematics().SerializeAsString(), folded.SerializeAsString());
+  for (const std::vector<const v1::Kinematics*>& wrong : {std::vector<const v1::Kinematics*>{&a}, {&b, &a}}) {
+    v1::GrowthStep copy = request;
+    EXPECT_THROW(angio::protocol::restore_kinematics(copy, wrong), std::runtime_error);
+  }
+  // Kinematics that are not the fold (another step's) stay whole in the trace.
+  v1::GrowthStep other;
+  *other.mutable_kinematics() = a;
+  EXPECT_FALSE(angio::protocol::slim_kinematics(other, 7, solves));
+  EXPECT_TRUE(other.has_kinematics());
 }
