@@ -3,7 +3,7 @@
 //   angio-trace show TRACE [--step N] [--kind K] [--channel C] [--max-values M]
 //   angio-trace json TRACE [--no-bulk]
 //   angio-trace diff A B [--atol X] [--rtol Y]
-//   angio-trace replay TRACE --endpoint E [--channel mechanics] [--atol X] [--rtol Y]
+//   angio-trace replay TRACE --endpoint E [--channel mechanics] [--set PATH=VALUE ...] [--json] [--atol X] [--rtol Y]
 //   angio-trace frames TRACE --out DIR [--run-dir RUN]
 // Exit status (docs/protocol.md#angio-trace): 0 success / no difference; 1 a difference (diff,
 // replay) or no matching message (show); 2 bad usage or an input that is not a readable trace;
@@ -82,17 +82,31 @@ int unless_incomplete(int code, std::initializer_list<const protocol::Trace*> tr
 
 // 3 when the service did not answer every request (unreachable, timed out, died), 1 when it
 // answered differently, 4 when it matched a trace that is cut off or damaged.
-int replay_against(const protocol::Trace& t, const std::string& endpoint, const std::string& channel,
-                   double silence, const trace_tool::Tolerance& tol) {
+struct ReplayOptions {
+  std::string endpoint, channel = "mechanics";
+  double silence = 30;
+  std::vector<std::string> settings;  // --set: the Init's config changed
+  bool json = false;
+  std::string record;                 // --record: the live replies as a trace
+};
+
+int replay_against(const protocol::Trace& t, const ReplayOptions& r, const trace_tool::Tolerance& tol) {
+  const std::string& endpoint = r.endpoint;
+  const std::string& channel = r.channel;
+  const double silence = r.silence;
   zmq::context_t ctx;
   protocol::ClientOptions o;
   o.endpoint = endpoint;
   o.channel = channel;
   o.silence_timeout_seconds = silence;
   protocol::ServiceClient client(ctx, o, t.header.run_id());
-  const auto result = trace_tool::replay(t, channel, client, tol);
+  std::unique_ptr<protocol::TraceWriter> record;
+  if (!r.record.empty()) record = std::make_unique<protocol::TraceWriter>(r.record, t.header);
+  const auto result = trace_tool::replay(t, channel, client, tol, r.settings, record.get());
+  if (record) record->finish(result.failure.empty() ? "replay finished" : "replay failed: " + result.failure);
   if (result.failure.empty()) client.shutdown("replay finished");
-  trace_tool::print_replay(result, tol, std::cout);
+  if (r.json) std::cout << trace_tool::replay_json(result) << "\n";
+  else trace_tool::print_replay(result, tol, std::cout);
   if (!result.failure.empty()) return kExitUnreachable;
   return unless_incomplete(trace_tool::within_tolerance(result.differences) ? kExitOk : kExitDiffers, {&t});
 }
@@ -102,7 +116,7 @@ int replay_against(const protocol::Trace& t, const std::string& endpoint, const 
 int main(int argc, char** argv) {
   CLI::App app{"angio-trace: inspect, compare and replay angiocosim traces"};
   app.require_subcommand(1);
-  std::string path, path_b, kind, channel, endpoint;
+  std::string path, path_b, kind, channel;
   long step = -1;
   int max_values = 12;
   bool no_bulk = false;
@@ -129,11 +143,15 @@ int main(int argc, char** argv) {
   frames->add_option("--out", out_dir, "folder to write the rebuilt frames to")->required();
   auto* rep = app.add_subcommand("replay", "send recorded requests to a service and compare its replies");
   rep->add_option("trace", path)->required()->check(CLI::ExistingFile);
-  rep->add_option("--endpoint", endpoint, "the service to replay against (it must be running)")->required();
-  channel = "mechanics";
-  rep->add_option("--channel", channel, "which recorded channel to replay")->capture_default_str();
-  double silence = 30;
-  rep->add_option("--silence-timeout", silence, "seconds without any message before giving up")->capture_default_str();
+  ReplayOptions ro;
+  rep->add_option("--endpoint", ro.endpoint, "the service to replay against (it must be running)")->required();
+  rep->add_option("--channel", ro.channel, "which recorded channel to replay")->capture_default_str();
+  rep->add_option("--silence-timeout", ro.silence, "seconds without any message before giving up")->capture_default_str();
+  rep->add_option("--set", ro.settings,
+                  "PATH=VALUE: replay under another setting of the service's config (e.g. fibres.quadrature_points=80, "
+                  "backend_properties.threads=1); the differences are then that setting's error, path by path");
+  rep->add_flag("--json", ro.json, "print the comparison as one JSON object");
+  rep->add_option("--record", ro.record, "write the requests sent and the live replies as a trace (a reference to replay other settings against)");
   for (auto* c : {diff, rep}) {
     c->add_option("--atol", tol.absolute, "absolute tolerance for numbers")->capture_default_str();
     c->add_option("--rtol", tol.relative, "relative tolerance for numbers")->capture_default_str();
@@ -177,7 +195,7 @@ int main(int argc, char** argv) {
       std::cout << "rebuilt " << n << " frames in " << out_dir << "\n";
       return unless_incomplete(kExitOk, {&t});
     }
-    if (*rep) return replay_against(t, endpoint, channel, silence, tol);
+    if (*rep) return replay_against(t, ro, tol);
   } catch (const std::exception& e) {
     std::cerr << "angio-trace: " << e.what() << "\n";
     return kExitUsage;

@@ -1,6 +1,11 @@
 #include "orchestrator/trace_tool/replay.hpp"
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+#include <nlohmann/json.hpp>
+
 #include <iomanip>
+#include <stdexcept>
 
 #include "protocol/kinematics_reference.hpp"
 #include "protocol/network_reference.hpp"
@@ -28,15 +33,83 @@ void restore_kinematics(const protocol::Trace& trace, std::size_t before, v1::Gr
   protocol::restore_kinematics(request, solves);
 }
 
+// The Init's config of the replayed service, with the settings applied.
+void apply_settings(v1::Envelope& init, const std::string& channel, const std::vector<std::string>& settings) {
+  if (settings.empty()) return;
+  if (!init.has_init()) throw std::invalid_argument("replay --set: the trace's first request is no Init");
+  google::protobuf::Message* config = channel == "mechanics" ? static_cast<google::protobuf::Message*>(init.mutable_init()->mutable_mechanics())
+                                                             : init.mutable_init()->mutable_growth();
+  for (const auto& s : settings) set_config_field(*config, s);
+}
+
 }  // namespace
 
+void set_config_field(google::protobuf::Message& config, const std::string& setting) {
+  namespace pb = google::protobuf;
+  const auto eq = setting.find('=');
+  if (eq == std::string::npos) throw std::invalid_argument("--set " + setting + ": expected path=value");
+  const std::string path = setting.substr(0, eq), value = setting.substr(eq + 1);
+  pb::Message* m = &config;
+  std::size_t start = 0;
+  for (;;) {
+    const auto dot = path.find('.', start);
+    const std::string name = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const pb::FieldDescriptor* f = m->GetDescriptor()->FindFieldByName(name);
+    if (!f) throw std::invalid_argument("--set " + path + ": " + m->GetDescriptor()->name() + " has no field '" + name + "'");
+    const pb::Reflection* r = m->GetReflection();
+    if (f->name() == "backend_properties" && dot != std::string::npos) {  // a named engine knob
+      const std::string knob = path.substr(dot + 1);
+      for (int i = 0; i < r->FieldSize(*m, f); ++i) {
+        pb::Message* p = r->MutableRepeatedMessage(m, f, i);
+        if (p->GetReflection()->GetString(*p, p->GetDescriptor()->FindFieldByName("name")) == knob)
+          return p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("value"), value);
+      }
+      pb::Message* p = r->AddMessage(m, f);
+      p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("name"), knob);
+      return p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("value"), value);
+    }
+    if (dot != std::string::npos) {
+      if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE || f->is_repeated())
+        throw std::invalid_argument("--set " + path + ": '" + name + "' is no section");
+      m = r->MutableMessage(m, f);
+      start = dot + 1;
+      continue;
+    }
+    auto bad = [&] { return std::invalid_argument("--set " + path + ": '" + value + "' is not a " + f->cpp_type_name()); };
+    try {
+      switch (f->cpp_type()) {
+        case pb::FieldDescriptor::CPPTYPE_DOUBLE: return r->SetDouble(m, f, std::stod(value));
+        case pb::FieldDescriptor::CPPTYPE_UINT32: return r->SetUInt32(m, f, std::uint32_t(std::stoul(value)));
+        case pb::FieldDescriptor::CPPTYPE_UINT64: return r->SetUInt64(m, f, std::stoull(value));
+        case pb::FieldDescriptor::CPPTYPE_BOOL:
+          if (value != "true" && value != "false") throw bad();
+          return r->SetBool(m, f, value == "true");
+        case pb::FieldDescriptor::CPPTYPE_STRING: return r->SetString(m, f, value);
+        case pb::FieldDescriptor::CPPTYPE_ENUM: {
+          std::string upper = value;
+          for (char& c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
+          const pb::EnumValueDescriptor* e = f->enum_type()->FindValueByName(upper);
+          if (!e) throw bad();
+          return r->SetEnum(m, f, e);
+        }
+        default: throw std::invalid_argument("--set " + path + ": '" + name + "' cannot be set from the command line");
+      }
+    } catch (const std::logic_error& e) {  // stod/stoul: invalid_argument, out_of_range
+      if (dynamic_cast<const std::invalid_argument*>(&e) && std::string(e.what()).rfind("--set", 0) == 0) throw;
+      throw bad();
+    }
+  }
+}
+
 ReplayResult replay(const protocol::Trace& trace, const std::string& channel, protocol::ServiceClient& client,
-                    const Tolerance& tol) {
+                    const Tolerance& tol, const std::vector<std::string>& init_settings,
+                    protocol::TraceWriter* record) {
   ReplayResult result;
   const auto& records = trace.records;
   for (std::size_t i = 0; i < records.size(); ++i) {
     if (records[i].channel() != channel || records[i].direction() != v1::REQUEST) continue;
     v1::Envelope request = protocol::record_envelope(records[i]);
+    if (result.requests == 0) apply_settings(request, channel, init_settings);
     if (request.growth_step().has_kinematics_reference()) {
       try {
         restore_kinematics(trace, i, *request.mutable_growth_step());
@@ -62,6 +135,11 @@ ReplayResult replay(const protocol::Trace& trace, const std::string& channel, pr
                        std::to_string(request.step()) + "): " + e.what();
       return result;
     }
+    result.compute_seconds += reply.timing().compute_seconds();
+    if (record) {
+      record->write(channel, v1::REQUEST, request, 0, 0, 0);
+      record->write(channel, v1::REPLY, reply, 0, 0, 0);
+    }
     if (!recorded_reply) continue;  // the trace ends here (cut off): nothing to compare with
     const v1::Envelope expected = protocol::record_envelope(records[j]);
     // A slim trace kept the network as a reference (counts, digest): compare the live one so.
@@ -70,6 +148,18 @@ ReplayResult replay(const protocol::Trace& trace, const std::string& channel, pr
     compare_messages(expected, reply, tol, result.differences);
   }
   return result;
+}
+
+std::string replay_json(const ReplayResult& r) {
+  nlohmann::json fields = nlohmann::json::object();
+  for (const auto& [path, d] : r.differences)
+    fields[path] = {{"values", d.values}, {"max_absolute", d.max_absolute}, {"max_relative", d.max_relative},
+                    {"beyond", d.beyond}};
+  return nlohmann::json{{"requests", r.requests},
+                        {"failure", r.failure},
+                        {"compute_seconds", r.compute_seconds},
+                        {"fields", fields}}
+      .dump();
 }
 
 void print_replay(const ReplayResult& r, const Tolerance& tol, std::ostream& out) {

@@ -66,6 +66,32 @@ TEST(ReplayE2e, RecordedRealRunReplaysWithZeroDifference) {
   fs::remove_all(dir);
 }
 
+// replay --set changes the Init's settings (the same loads under another setting: its error, path
+// by path), --record writes the live replies as a trace, --json prints the comparison: replayed
+// again under the same setting against that recording, the difference is zero.
+TEST(ReplayE2e, AnotherSettingReplayedAgainstItsOwnRecordingIsExact) {
+  const std::string dir = angio::test::make_temp_dir("angio-replay-set");
+  const std::string run = dir + "/run";
+  ASSERT_EQ(run_command(std::string(ANGIO_RUN_EXE) + " " + ANGIO_CONFIG_DIR + "/small.yaml --quiet --set run.output_dir=" + run).status, 0);
+  auto replay_with = [&](const std::string& trace, const std::string& extra) {
+    const std::string endpoint = "ipc://" + dir + "/m.sock";
+    angio::orchestrator::ChildProcess service({ANGIO_MECHANICS_EXE, "--bind", endpoint}, dir + "/m.log");
+    return run_command(std::string(ANGIO_TRACE_EXE) + " replay " + trace + " --endpoint " + endpoint +
+                       " --silence-timeout 20 --json " + extra);
+  };
+  const Output coarse = replay_with(run + "/trace.pb", "--set fibres.quadrature_points=80 --record " + dir + "/coarse.pb");
+  EXPECT_EQ(coarse.status, 1) << coarse.text;  // another fibre rule: other displacements
+  const auto field = coarse.text.find("\"mechanics_reply.kinematics.displacement\"");
+  ASSERT_NE(field, std::string::npos) << coarse.text;
+  EXPECT_NE(coarse.text.find("\"compute_seconds\":"), std::string::npos) << coarse.text;
+  const Output again = replay_with(dir + "/coarse.pb", "--set fibres.quadrature_points=80");
+  EXPECT_EQ(again.status, 0) << again.text;  // within atol 0, rtol 0: every value equal
+  const Output bad = replay_with(run + "/trace.pb", "--set fibres.points=80");
+  EXPECT_EQ(bad.status, 2) << bad.text;
+  EXPECT_NE(bad.text.find("FibreDistribution has no field 'points'"), std::string::npos) << bad.text;
+  fs::remove_all(dir);
+}
+
 namespace {
 std::string file_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -100,6 +100,11 @@ if(TARGET angio-growth AND TARGET angio-mechanics)
            angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs
            scene_symmetry=${PROJECT_SOURCE_DIR}/tools/scene_symmetry.py)
   set_tests_properties(Scenes.RunWithTheirProbes PROPERTIES LABELS e2e TIMEOUT 300)
+  # Mechanics cost against error, path by path (docs/speed_accuracy.md), on the small scene.
+  add_test(NAME SpeedAccuracy.PathByPath COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/speed_accuracy_test.py
+           angio_run=$<TARGET_FILE:angio-run> configs=${PROJECT_SOURCE_DIR}/configs
+           tool=${PROJECT_SOURCE_DIR}/tools/speed_accuracy.py)
+  set_tests_properties(SpeedAccuracy.PathByPath PROPERTIES LABELS e2e TIMEOUT 300)
 endif()
 
 # docs/model.md names every parameter the config accepts (issue 15).

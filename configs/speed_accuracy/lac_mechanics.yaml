@@ -1,0 +1,26 @@
+# The mechanics settings of the LAC scene against the most accurate one, path by path
+# (tools/speed_accuracy.py RUN, RUN a run of configs/lac.yaml). Each case's settings go on top of
+# the reference's; one thread everywhere, so the costs compare.
+reference:               # exact σ_A sum, the finest fibre rule, tight Newton tolerances
+  - backend_properties.threads=1
+  - backend_properties.active_stress_exact_sum=true
+  - fibres.quadrature_points=2560
+  - solver.residual_tolerance=1e-10
+  - solver.displacement_tolerance=1e-8
+cases:
+  - name: default        # what configs/lac.yaml runs
+    set: [backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=640,
+          solver.residual_tolerance=1e-8, solver.displacement_tolerance=1e-6]
+  - {name: far field, set: [backend_properties.active_stress_exact_sum=false]}
+  - {name: cutoff 2800 µm, set: [active_stress.cutoff_radius=2800]}
+  - {name: fibre rule 80, set: [fibres.quadrature_points=80]}
+  - {name: fibre rule 320, set: [fibres.quadrature_points=320]}
+  - {name: fibre rule 640, set: [fibres.quadrature_points=640]}
+  - {name: tolerances 1e-8/1e-6, set: [solver.residual_tolerance=1e-8, solver.displacement_tolerance=1e-6]}
+  - {name: tolerances 1e-6/1e-4, set: [solver.residual_tolerance=1e-6, solver.displacement_tolerance=1e-4]}
+  - name: default, small strain
+    set: [backend=small_strain, backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=640,
+          solver.residual_tolerance=1e-8, solver.displacement_tolerance=1e-6]
+  - name: cheap          # far field, 80-point rule, loose tolerances
+    set: [backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=80,
+          solver.residual_tolerance=1e-6, solver.displacement_tolerance=1e-4]
