@@ -4,7 +4,9 @@
 #include <google/protobuf/message.h>
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <iomanip>
+#include <optional>
 #include <stdexcept>
 
 #include "protocol/kinematics_reference.hpp"
@@ -44,60 +46,83 @@ void apply_settings(v1::Envelope& init, const std::string& channel, const std::v
 
 }  // namespace
 
+namespace {
+
+namespace pb = google::protobuf;
+
+// A named engine knob (BackendProperty name/value): replaced, or added when absent.
+void set_backend_property(pb::Message& m, const pb::FieldDescriptor* f, const std::string& knob, const std::string& value) {
+  const pb::Reflection* r = m.GetReflection();
+  pb::Message* p = nullptr;
+  for (int i = 0; i < r->FieldSize(m, f) && !p; ++i) {
+    pb::Message* q = r->MutableRepeatedMessage(&m, f, i);
+    if (q->GetReflection()->GetString(*q, q->GetDescriptor()->FindFieldByName("name")) == knob) p = q;
+  }
+  if (!p) {
+    p = r->AddMessage(&m, f);
+    p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("name"), knob);
+  }
+  p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("value"), value);
+}
+
+// The whole text as a number of type T, or nothing ("1e-8x", "-1" for an unsigned: nothing).
+template <typename T>
+std::optional<T> whole_number(const std::string& text) {
+  T v{};
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) return std::nullopt;
+  return v;
+}
+
+void set_scalar(pb::Message& m, const pb::FieldDescriptor* f, const std::string& path, const std::string& value) {
+  const pb::Reflection* r = m.GetReflection();
+  const auto bad = [&] { return std::invalid_argument("--set " + path + ": '" + value + "' is not a " + f->cpp_type_name()); };
+  switch (f->cpp_type()) {
+    case pb::FieldDescriptor::CPPTYPE_DOUBLE:
+      if (auto v = whole_number<double>(value)) return r->SetDouble(&m, f, *v);
+      throw bad();
+    case pb::FieldDescriptor::CPPTYPE_UINT32:
+      if (auto v = whole_number<std::uint32_t>(value)) return r->SetUInt32(&m, f, *v);
+      throw bad();
+    case pb::FieldDescriptor::CPPTYPE_UINT64:
+      if (auto v = whole_number<std::uint64_t>(value)) return r->SetUInt64(&m, f, *v);
+      throw bad();
+    case pb::FieldDescriptor::CPPTYPE_BOOL:
+      if (value != "true" && value != "false") throw bad();
+      return r->SetBool(&m, f, value == "true");
+    case pb::FieldDescriptor::CPPTYPE_STRING: return r->SetString(&m, f, value);
+    case pb::FieldDescriptor::CPPTYPE_ENUM: {
+      std::string upper = value;
+      for (char& c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
+      const pb::EnumValueDescriptor* e = f->enum_type()->FindValueByName(upper);
+      if (!e) throw bad();
+      return r->SetEnum(&m, f, e);
+    }
+    default: throw std::invalid_argument("--set " + path + ": '" + f->name() + "' cannot be set from the command line");
+  }
+}
+
+}  // namespace
+
+// Walks the dotted path through the sections; the last part is a scalar field, or after
+// backend_properties the name of a knob.
 void set_config_field(google::protobuf::Message& config, const std::string& setting) {
-  namespace pb = google::protobuf;
   const auto eq = setting.find('=');
   if (eq == std::string::npos) throw std::invalid_argument("--set " + setting + ": expected path=value");
   const std::string path = setting.substr(0, eq), value = setting.substr(eq + 1);
   pb::Message* m = &config;
-  std::size_t start = 0;
-  for (;;) {
+  for (std::size_t start = 0;;) {
     const auto dot = path.find('.', start);
     const std::string name = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     const pb::FieldDescriptor* f = m->GetDescriptor()->FindFieldByName(name);
     if (!f) throw std::invalid_argument("--set " + path + ": " + m->GetDescriptor()->name() + " has no field '" + name + "'");
-    const pb::Reflection* r = m->GetReflection();
-    if (f->name() == "backend_properties" && dot != std::string::npos) {  // a named engine knob
-      const std::string knob = path.substr(dot + 1);
-      for (int i = 0; i < r->FieldSize(*m, f); ++i) {
-        pb::Message* p = r->MutableRepeatedMessage(m, f, i);
-        if (p->GetReflection()->GetString(*p, p->GetDescriptor()->FindFieldByName("name")) == knob)
-          return p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("value"), value);
-      }
-      pb::Message* p = r->AddMessage(m, f);
-      p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("name"), knob);
-      return p->GetReflection()->SetString(p, p->GetDescriptor()->FindFieldByName("value"), value);
-    }
-    if (dot != std::string::npos) {
-      if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE || f->is_repeated())
-        throw std::invalid_argument("--set " + path + ": '" + name + "' is no section");
-      m = r->MutableMessage(m, f);
-      start = dot + 1;
-      continue;
-    }
-    auto bad = [&] { return std::invalid_argument("--set " + path + ": '" + value + "' is not a " + f->cpp_type_name()); };
-    try {
-      switch (f->cpp_type()) {
-        case pb::FieldDescriptor::CPPTYPE_DOUBLE: return r->SetDouble(m, f, std::stod(value));
-        case pb::FieldDescriptor::CPPTYPE_UINT32: return r->SetUInt32(m, f, std::uint32_t(std::stoul(value)));
-        case pb::FieldDescriptor::CPPTYPE_UINT64: return r->SetUInt64(m, f, std::stoull(value));
-        case pb::FieldDescriptor::CPPTYPE_BOOL:
-          if (value != "true" && value != "false") throw bad();
-          return r->SetBool(m, f, value == "true");
-        case pb::FieldDescriptor::CPPTYPE_STRING: return r->SetString(m, f, value);
-        case pb::FieldDescriptor::CPPTYPE_ENUM: {
-          std::string upper = value;
-          for (char& c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
-          const pb::EnumValueDescriptor* e = f->enum_type()->FindValueByName(upper);
-          if (!e) throw bad();
-          return r->SetEnum(m, f, e);
-        }
-        default: throw std::invalid_argument("--set " + path + ": '" + name + "' cannot be set from the command line");
-      }
-    } catch (const std::logic_error& e) {  // stod/stoul: invalid_argument, out_of_range
-      if (dynamic_cast<const std::invalid_argument*>(&e) && std::string(e.what()).rfind("--set", 0) == 0) throw;
-      throw bad();
-    }
+    if (f->name() == "backend_properties" && dot != std::string::npos)
+      return set_backend_property(*m, f, path.substr(dot + 1), value);
+    if (dot == std::string::npos) return set_scalar(*m, f, path, value);
+    if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE || f->is_repeated())
+      throw std::invalid_argument("--set " + path + ": '" + name + "' is no section");
+    m = m->GetReflection()->MutableMessage(m, f);
+    start = dot + 1;
   }
 }
 

@@ -180,3 +180,32 @@ TEST(AngioTrace, ExitCodesTellUsageDamageAndAnUnreachableServiceApart) {
   EXPECT_NE(u.out.find("FAILED: request 1 (init, step 0)"), std::string::npos) << u.out;
   for (const auto& p : {path, good}) std::filesystem::remove(p);
 }
+
+// replay --set: a dotted path into the config by reflection, whole values only.
+TEST(ReplaySettings, PathsValuesAndRefusals) {
+  angiocosim::v1::MechanicsConfig c;
+  angio::trace_tool::set_config_field(c, "fibres.quadrature_points=80");
+  angio::trace_tool::set_config_field(c, "solver.residual_tolerance=1e-10");
+  angio::trace_tool::set_config_field(c, "backend=small_strain");
+  angio::trace_tool::set_config_field(c, "backend_properties.threads=1");
+  angio::trace_tool::set_config_field(c, "backend_properties.threads=2");  // replaced, not added twice
+  EXPECT_EQ(c.fibres().quadrature_points(), 80u);
+  EXPECT_EQ(c.solver().residual_tolerance(), 1e-10);
+  EXPECT_EQ(c.backend(), "small_strain");
+  ASSERT_EQ(c.backend_properties_size(), 1);
+  EXPECT_EQ(c.backend_properties(0).value(), "2");
+  auto refusal = [&](const std::string& s) {
+    try {
+      angio::trace_tool::set_config_field(c, s);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal("fibres.points=80").find("FibreDistribution has no field 'points'"), std::string::npos);
+  EXPECT_NE(refusal("solver.residual_tolerance=1e-8x").find("'1e-8x' is not a double"), std::string::npos);
+  EXPECT_NE(refusal("fibres.quadrature_points=-1").find("'-1' is not a uint32"), std::string::npos);
+  EXPECT_NE(refusal("fibres=3").find("cannot be set"), std::string::npos);
+  EXPECT_NE(refusal("backend.x=1").find("'backend' is no section"), std::string::npos);
+  EXPECT_NE(refusal("fibres.quadrature_points").find("expected path=value"), std::string::npos);
+}
