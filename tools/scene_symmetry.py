@@ -71,7 +71,8 @@ def case_runs(study, case):
 
 def only_case_runs(study):
     """STUDY/runs/CASE, or the only case of STUDY."""
-    if os.path.isdir(os.path.join(study, "..", "..", "runs")) and os.path.basename(os.path.dirname(study)) == "runs":
+    study = os.path.normpath(study)
+    if os.path.basename(os.path.dirname(study)) == "runs":
         return case_runs(os.path.dirname(os.path.dirname(study)), os.path.basename(study))
     cases = sorted(os.path.basename(c) for c in glob.glob(os.path.join(study, "runs", "*")) if os.path.isdir(c))
     if len(cases) != 1:

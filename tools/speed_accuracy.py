@@ -29,21 +29,21 @@ import time
 import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-BIN = os.path.join(HERE, "..", "build", "bin")  # --bin changes it
+DEFAULT_BIN = os.path.join(HERE, "..", "build", "bin")
 
 
-def replay(trace, settings, workdir, name, record=None):
+def replay(bin_dir, trace, settings, workdir, name, record=None):
     """One replay against a fresh angio-mechanics; its JSON result."""
     stem = "".join(c if c.isalnum() else "_" for c in name)  # a case name may hold "/" or spaces
     sock = os.path.join(workdir, stem + ".sock")
     log = open(os.path.join(workdir, stem + ".log"), "w")
-    service = subprocess.Popen([os.path.join(BIN, "angio-mechanics"), "--bind", "ipc://" + sock], stdout=log, stderr=log)
+    service = subprocess.Popen([os.path.join(bin_dir, "angio-mechanics"), "--bind", "ipc://" + sock], stdout=log, stderr=log)
     try:
         for _ in range(100):
             if os.path.exists(sock):
                 break
             time.sleep(0.05)
-        cmd = [os.path.join(BIN, "angio-trace"), "replay", trace, "--endpoint", "ipc://" + sock, "--json",
+        cmd = [os.path.join(bin_dir, "angio-trace"), "replay", trace, "--endpoint", "ipc://" + sock, "--json",
                "--silence-timeout", "120"]
         for s in settings:
             cmd += ["--set", s]
@@ -62,8 +62,8 @@ def replay(trace, settings, workdir, name, record=None):
         log.close()
 
 
-def max_displacement(trace_path):
-    sys.path.insert(0, os.path.join(BIN, "..", "python"))  # the build's package, with its generated messages_pb2
+def max_displacement(bin_dir, trace_path):
+    sys.path.insert(0, os.path.join(bin_dir, "..", "python"))  # the build's package, with its generated messages_pb2
     from angiocosim import trace
     largest = 0.0
     with trace.open(trace_path) as t:
@@ -125,22 +125,21 @@ def main():
     ap.add_argument("--markdown")
     ap.add_argument("--png")
     ap.add_argument("--json")
-    ap.add_argument("--bin", default=BIN, help="the build's bin folder (angio-mechanics, angio-trace)")
+    ap.add_argument("--bin", default=DEFAULT_BIN, help="the build's bin folder (angio-mechanics, angio-trace)")
     args = ap.parse_args()
-    globals()["BIN"] = args.bin
     with open(args.cases) as f:
         spec = yaml.safe_load(f)
     trace = os.path.join(args.run, "trace.pb")
     with tempfile.TemporaryDirectory(prefix="angio-speed-accuracy-") as work:
         ref_trace = os.path.join(work, "reference.pb")
-        ref = replay(trace, spec["reference"], work, "reference", record=ref_trace)
+        ref = replay(args.bin, trace, spec["reference"], work, "reference", record=ref_trace)
         solves = ref["requests"] - 1
-        scale = max_displacement(ref_trace)
+        scale = max_displacement(args.bin, ref_trace)
         rows = [{"name": "reference", "set": [], "seconds_per_solve": ref["compute_seconds"] / solves, "error": 0.0,
                  "max_abs": 0.0}]
         print(f"reference: {rows[0]['seconds_per_solve']:.3f} s/solve, max |u| {scale:.4g} µm", flush=True)
         for case in spec["cases"]:
-            r = replay(ref_trace, case["set"], work, case["name"])
+            r = replay(args.bin, ref_trace, case["set"], work, case["name"])
             d = r["fields"].get("mechanics_reply.kinematics.displacement", {"max_absolute": 0.0})
             rows.append({"name": case["name"], "set": case["set"], "seconds_per_solve": r["compute_seconds"] / solves,
                          "error": d["max_absolute"] / scale, "max_abs": d["max_absolute"]})

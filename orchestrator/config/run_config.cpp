@@ -685,7 +685,7 @@ void read_probes(Reader& in, const YAML::Node& node, std::vector<geometry::Probe
 
 void check_probes(Reader& in, const YAML::Node& root, RunConfig& c) {
   std::vector<geometry::ProbeSpec> probes;
-  if (c.domain.mesh_file.empty() || geometry::box_divisions(*c.domain.mesh)[0] > 0)
+  if (c.domain.mesh->divisions[0] > 0)  // the built-in box, or a file holding one (box_divisions)
     probes = geometry::box_probes(*c.domain.mesh);
   for (const auto& own : c.probes) {
     auto same = std::find_if(probes.begin(), probes.end(), [&](const auto& p) { return p.name == own.name; });

@@ -348,18 +348,17 @@ std::string init_refusal(const v1::Envelope& init) {
 }  // namespace
 
 TEST(MechanicsHandler, ADisplacedFaceThatContradictsAnotherConstraintIsRefused) {
-  const auto refusal = init_refusal;
   // x_max's edge with y_min: the symmetry plane holds u_y at 0, the grip moves it by 5.
-  EXPECT_NE(refusal(grip_init(50, 5, "symmetry")).find("is held at 0.000000 by one face set and displaced by 5.000000"),
+  EXPECT_NE(init_refusal(grip_init(50, 5, "symmetry")).find("is held at 0.000000 by one face set and displaced by 5.000000"),
             std::string::npos);
-  EXPECT_EQ(refusal(grip_init(50, 0, "symmetry")), "accepted");  // no contradiction: u_y = 0 on both
+  EXPECT_EQ(init_refusal(grip_init(50, 0, "symmetry")), "accepted");  // no contradiction: u_y = 0 on both
   v1::Envelope short_grip = grip_init(50, 0, "free");
   short_grip.mutable_init()->mutable_boundary(1)->mutable_displacement()->RemoveLast();
-  EXPECT_NE(refusal(short_grip).find("init.boundary['x_max'].displacement: DISPLACED needs 3 finite values"),
+  EXPECT_NE(init_refusal(short_grip).find("init.boundary['x_max'].displacement: DISPLACED needs 3 finite values"),
             std::string::npos);
   v1::Envelope fixed_with_values = grip_init(50, 0, "free");
   fixed_with_values.mutable_init()->mutable_boundary(0)->add_displacement(1);
-  EXPECT_NE(refusal(fixed_with_values).find("only a DISPLACED face has one"), std::string::npos);
+  EXPECT_NE(init_refusal(fixed_with_values).find("only a DISPLACED face has one"), std::string::npos);
 }
 
 TEST(MechanicsHandler, TiltedMirrorPlanesAreCheckedAtInit) {
