@@ -7,6 +7,25 @@
 
 namespace angio::geometry {
 
+namespace {
+// Sums grouped so that swapping x ↔ y swaps the operands of a single addition, which IEEE
+// arithmetic leaves exact (the mirror-realisation checks compare a gel with its x ↔ y image).
+double dot3(const Vec3& u, const Vec3& v) { return (u(0) * v(0) + u(1) * v(1)) + u(2) * v(2); }
+
+Vec3 cross3(const Vec3& u, const Vec3& v) {
+  return Vec3(u(1) * v(2) - u(2) * v(1), u(2) * v(0) - u(0) * v(2), u(0) * v(1) - u(1) * v(0));
+}
+
+// J⁻¹ r by the adjugate (3×3: cheaper than a pivoted LU): the rows of J⁻¹ are (j1 × j2, j2 × j0,
+// j0 × j1)/det, det = j2·(j0 × j1), j the columns ∂x/∂ξ, ∂x/∂η, ∂x/∂ζ. A singular J gives a
+// non-finite step, which the caller reads as "Newton failed".
+Vec3 newton_step(const Mat3& jac, const Vec3& r) {
+  const Vec3 j0 = jac.col(0), j1 = jac.col(1), j2 = jac.col(2);
+  const Vec3 a = cross3(j1, j2), b = cross3(j2, j0), d = cross3(j0, j1);
+  return Vec3(dot3(a, r), dot3(b, r), dot3(d, r)) / dot3(j2, d);
+}
+}  // namespace
+
 PointLocator::PointLocator(const HexMesh& mesh, double tolerance)
     : PointLocator(mesh, std::vector<double>(3 * mesh.node_count(), 0.0), tolerance) {}
 
@@ -69,14 +88,17 @@ std::array<int, 3> PointLocator::cell_of(const Vec3& p) const {
   return c;
 }
 
-std::optional<Vec3> PointLocator::natural_coordinates(std::uint32_t e, const Vec3& p) const {
+// The map is the shape functions' own, Σ N_a(ξ) x_a, not an expanded polynomial: on a face the
+// opposite corners' N_a are exactly 0, so a point on a shared face has the same position and the
+// same in/out answer from both elements. (An expanded form was tried: faster, but its rounding
+// let face points drift by 1e-5 µm between a gel and its mirror image within two steps.)
+std::optional<Vec3> PointLocator::natural_coordinates(std::uint32_t e, const Vec3& p, const Vec3& start) const {
   const Hex8Coordinates& x = coords_[e];
   const double size = (box_hi_[e] - box_lo_[e]).norm();
-  Vec3 xi = Vec3::Zero();
+  Vec3 xi = start;
   Vec3 r = hex8_map(x, xi) - p;  // the residual at xi, reused by the next iteration
   for (int it = 0; it < 30; ++it) {
-    const Mat3 jac = hex8_jacobian(x, xi);
-    const Vec3 step = jac.partialPivLu().solve(r);
+    const Vec3 step = newton_step(hex8_jacobian(x, xi), r);
     if (!step.allFinite()) return std::nullopt;
     xi -= step;
     if (xi.cwiseAbs().maxCoeff() > 10) return std::nullopt;  // far outside: not this element

@@ -35,9 +35,11 @@ class PointLocator {
   // `exclude` names an element not to return (a walk looking for the NEXT element).
   std::optional<PointLocation> locate(const Vec3& p, std::int64_t hint = -1, std::int64_t exclude = -1) const;
 
-  // Natural coordinates of p with respect to element e by Newton (nullopt when Newton fails, e.g.
-  // far outside e). Does not check the [-1, 1] range.
-  std::optional<Vec3> natural_coordinates(std::uint32_t e, const Vec3& p) const;
+  // Natural coordinates of p with respect to element e by Newton from `start` (nullopt when
+  // Newton fails, e.g. far outside e). Does not check the [-1, 1] range. A start near the answer
+  // (a walk along a segment) saves iterations; the answer is the same to the Newton tolerance.
+  std::optional<Vec3> natural_coordinates(std::uint32_t e, const Vec3& p,
+                                          const Vec3& start = Vec3::Zero()) const;
   bool contains(const Vec3& xi) const;  // |ξ_i| <= 1 + tolerance
 
   const Hex8Coordinates& element_coordinates(std::uint32_t e) const { return coords_[e]; }

@@ -54,8 +54,11 @@ SegmentTracer::SegmentTracer(const geometry::PointLocator& locator, std::vector<
     throw std::invalid_argument("SegmentTracer: 6 face kinds per element");
 }
 
-bool SegmentTracer::inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi) const {
-  const auto r = locator_->natural_coordinates(e, x);
+bool SegmentTracer::inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi, Vec3* guess) const {
+  auto r = guess ? locator_->natural_coordinates(e, x, *guess) : locator_->natural_coordinates(e, x);
+  // A guess far outside e must not make a point look outside: Newton fails from there, retry cold.
+  if (guess && !r) r = locator_->natural_coordinates(e, x);
+  if (guess && r) *guess = *r;
   // "Strict" still forgives rounding (1e-13): segments lying IN a boundary face stay inside.
   if (!r || !(strict ? r->cwiseAbs().maxCoeff() <= 1 + 1e-13 : locator_->contains(*r))) return false;
   if (xi) *xi = *r;
@@ -76,15 +79,15 @@ TraceResult SegmentTracer::trace(const Vec3& p, const geometry::PointLocation& s
   };
   // Each pass handles one element; a straight segment crosses few of them.
   for (int guard = 0; guard < 1000; ++guard) {
-    Vec3 xi;
-    if (inside(e, q, true, &xi)) return finish_in(e, xi);
+    Vec3 xi, guess = Vec3::Zero();  // guess: ξ of q in e, where the bisection's midpoints head
+    if (inside(e, q, true, &xi, &guess)) return finish_in(e, xi);
     // Bisect (strictly, so pieces end ON the faces) for the last parameter still inside e:
     // elements are convex enough for a straight segment to enter and leave each once.
     double lo = t, hi = 1;
     const double tol = len > 0 ? 1e-11 / len : 1;
     for (int it = 0; it < 200 && hi - lo > tol; ++it) {
       const double mid = 0.5 * (lo + hi);
-      (inside(e, p + mid * v, true) ? lo : hi) = mid;
+      (inside(e, p + mid * v, true, nullptr, &guess) ? lo : hi) = mid;
     }
     // q on a face of e (within the tolerance): the segment ends here.
     if ((1 - lo) * len <= 1e-9 && inside(e, q, false, &xi)) return finish_in(e, xi);

@@ -47,7 +47,9 @@ class SegmentTracer {
 
  private:
   // strict: |ξ| <= 1 exactly (bisection); else with the locator's tolerance (faces count).
-  bool inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi = nullptr) const;
+  // Whether x is in element e; *xi gets its natural coordinates. `guess` (if given) starts the
+  // Newton solve and receives its answer, inside or not: a walk along a segment reuses it.
+  bool inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi = nullptr, Vec3* guess = nullptr) const;
   void refine_exit(const Vec3& p, const Vec3& v, std::uint32_t e, double lo, double hi, TraceResult& r) const;
 
   const geometry::PointLocator* locator_;

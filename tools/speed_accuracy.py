@@ -28,6 +28,9 @@ import time
 
 import yaml
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from angio_study.analysis import finish_cost_error_chart, pareto  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_BIN = os.path.join(HERE, "..", "build", "bin")
 
@@ -74,15 +77,6 @@ def max_displacement(bin_dir, trace_path):
     return largest
 
 
-def pareto(points):
-    """Indices of the non-dominated (cost, error) points: nothing both cheaper and more accurate."""
-    front = []
-    for i, (c, e) in enumerate(points):
-        if not any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i):
-            front.append(i)
-    return sorted(front, key=lambda i: points[i][0])
-
-
 def plot(rows, png, title):
     import matplotlib
     matplotlib.use("Agg")
@@ -95,15 +89,8 @@ def plot(rows, png, title):
         style = dict(marker="*", s=160, c="tab:red") if r["name"] == "default" else dict(marker="o", s=40, c="tab:blue")
         ax.scatter([c], [e], zorder=3, **style)
         ax.annotate(r["name"], (c, e), textcoords="offset points", xytext=(5, 4), fontsize=7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("mechanics compute seconds per solve (one thread)")
-    ax.set_ylabel("max |u − u_ref| / max |u_ref| over all solves")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
+    finish_cost_error_chart(fig, ax, "mechanics compute seconds per solve (one thread)",
+                            "max |u − u_ref| / max |u_ref| over all solves", title, png)
 
 
 def markdown(rows, reference, run, solves):

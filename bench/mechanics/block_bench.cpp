@@ -7,7 +7,8 @@
 // no line search needed, relative residual 1e-12 and displacement 1e-12). Printed per step: the
 // Newton iterations and the reaction force (the x-sum of the internal forces on the pulled face),
 // to 12 digits; then the times on one thread (wall and CPU) split into assembly, factorisation
-// and solve.
+// and solve, and how many factorisations the linear solver made (AUTO keeps one as the
+// preconditioner of conjugate gradients while it serves: linear_solver.hpp).
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -117,7 +118,8 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
   std::printf("\nlinear solver: %s\n", method.c_str());
-  std::printf("Newton iterations (= factorisations): %d\n", iterations);
+  std::printf("Newton iterations: %d; numerical factorisations: %ld; Krylov solves on a kept factorisation: %ld\n",
+              iterations, linear.factorisations(), linear.kept_factor_solves());
   std::printf("time: %.2f s wall, %.2f s CPU; assembly %.2f s, factorisation %.2f s, solve %.2f s\n", wall, cpu_s,
               times.assembly, factorisation, solve);
   return 0;

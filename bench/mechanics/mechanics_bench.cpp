@@ -15,6 +15,7 @@
 
 #include <omp.h>
 
+#include "bench/fitted_exponent.hpp"
 #include "geometry/probes.hpp"
 #include "mechanics_service/backend/finite_strain_backend.hpp"
 #include "mechanics_service/fe/sprout_field_source.hpp"
@@ -76,17 +77,6 @@ void row(const char* mesh, const char* which, std::size_t elements, std::size_t 
               t.assembly, t.factorisation, t.linear_solve, x.seconds, x.cpu_seconds);
 }
 
-// Least-squares slope of log t against log n: the exponent p of t ∝ n^p.
-double fitted_exponent(const std::vector<std::pair<double, double>>& nt) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (const auto& [n, t] : nt) {
-    const double x = std::log(n), y = std::log(t);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  const double k = double(nt.size());
-  return (k * sxy - sx * sy) / (k * sxx - sx * sx);
-}
-
 // Time per solve against elements (5,000 sprouts) and against sprouts (784 elements): solve 2 of a
 // sequence, the first warm-started one (what a run repeats), protocol defaults, AUTO solver.
 void scaling_table() {
@@ -114,6 +104,7 @@ void scaling_table() {
     by_sprouts.push_back({double(ns), x.seconds});
     by_sprouts_cpu.push_back({double(ns), x.cpu_seconds});
   }
+  using angio::bench::fitted_exponent;
   std::printf("\nfitted exponents (least squares of log t): elements %.2f wall / %.2f CPU, sprouts %.2f wall / %.2f CPU\n",
               fitted_exponent(by_elements), fitted_exponent(by_elements_cpu), fitted_exponent(by_sprouts),
               fitted_exponent(by_sprouts_cpu));

@@ -12,6 +12,10 @@ cases:
     set: [backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=640,
           solver.residual_tolerance=1e-8, solver.displacement_tolerance=1e-6]
   - {name: far field, set: [backend_properties.active_stress_exact_sum=false]}
+  - name: far field, every source   # without the reach: the far cells of the whole gel
+    set: [backend_properties.active_stress_exact_sum=false, backend_properties.active_stress_far_reach=0]
+  - name: far field, reach 12/b
+    set: [backend_properties.active_stress_exact_sum=false, backend_properties.active_stress_far_reach=12]
   - {name: cutoff 2800 µm, set: [active_stress.cutoff_radius=2800]}
   - {name: fibre rule 80, set: [fibres.quadrature_points=80]}
   - {name: fibre rule 320, set: [fibres.quadrature_points=320]}

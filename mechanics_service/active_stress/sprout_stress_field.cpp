@@ -138,14 +138,25 @@ struct NearSums {
 
 struct SourceArrays {
   std::vector<double> px, py, pz, vx, vy, vz;
+  std::vector<std::int32_t> ix;  // x index of the source's cell (the blend weights of a row)
+};
+
+// Per-cell blend weights of one row of cells, indexed by the cell's x index: α (the exact sum's
+// share; 1 − α is the aggregate's) and ∂α/∂x. Cells outside the blend shell have α ∈ {0, 1}
+// and ∇α = 0. See Impl::blended_row.
+struct RowBlend {
+  std::vector<double> alpha, gx, gy, gz;
 };
 
 // Exact sum over sources [begin, end): the hot loop. Written as plain scalar code with one
 // accumulator per component so the compiler vectorises it; the order of the additions is fixed
 // by the binary, so a point's result does not depend on threads.
-template <bool Grad, class Law>
+// With Weighted, each source counts with its cell's blend weight α (RowBlend): σ += α K, and
+// in the R-gradient ∂(αK)/∂R = α ∂K/∂R − K ∇α (∂α/∂R = −∇α as R = x_s − x). That sums a row's
+// exact and blended cells in one run instead of one run per blended cell.
+template <bool Grad, bool Weighted, class Law>
 [[gnu::always_inline]] inline void near_run(const SourceArrays& src, std::size_t begin, std::size_t end, const Vec3& x,
-              const RadialLaw& rad, const Law& law, NearSums& out) {
+              const RadialLaw& rad, const Law& law, const RowBlend* wb, NearSums& out) {
   const double x0 = x[0], x1 = x[1], x2 = x[2];
   const double* px = src.px.data();
   const double* py = src.py.data();
@@ -153,6 +164,7 @@ template <bool Grad, class Law>
   const double* vx = src.vx.data();
   const double* vy = src.vy.data();
   const double* vz = src.vz.data();
+  const std::int32_t* ix = src.ix.data();
   double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
   double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
   double g30 = 0, g31 = 0, g32 = 0, g40 = 0, g41 = 0, g42 = 0, g50 = 0, g51 = 0, g52 = 0;
@@ -162,12 +174,15 @@ template <bool Grad, class Law>
 #pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
                                g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
   for (std::size_t j = begin; j < end; ++j) {
-    const double rx = px[j] - x0, ry = py[j] - x1, rz = pz[j] - x2;  // Eq. (7): r = x_s − x
+    // Eq. (7): r = x_s − x, the difference taken in double (positions are ~1e4 µm).
+    const double rx = px[j] - x0, ry = py[j] - x1, rz = pz[j] - x2;
+    const double dx = vx[j], dy = vy[j], dz = vz[j];
+    const double wj = Weighted ? wb->alpha[ix[j]] : 1.0;
     const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
     const bool live = rho > eps;
     const double inv = live ? 1.0 / rho : 0.0;
     const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
-    const double c = vx[j] * ux + vy[j] * uy + vz[j] * uz;
+    const double c = dx * ux + dy * uy + dz * uz;
     double w, dw;
     law.eval(c, w, dw);
     const double e = exp_clamped(-b * rho);
@@ -175,33 +190,39 @@ template <bool Grad, class Law>
     rad.taper(rho, T, dT);
     const double f = live ? a * e * T : 0.0;  // Eq. (8) radial factor with the taper
     const double fw = f * w;
-    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz,
-                 yz = uy * uz;
-    s0 += fw * xx;
-    s1 += fw * yy;
-    s2 += fw * zz;
-    s3 += fw * xy;
-    s4 += fw * xz;
-    s5 += fw * yz;
+    const double fwa = Weighted ? fw * wj : fw;
+    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz, yz = uy * uz;
+    s0 += fwa * xx;
+    s1 += fwa * yy;
+    s2 += fwa * zz;
+    s3 += fwa * xy;
+    s4 += fwa * xz;
+    s5 += fwa * yz;
     if constexpr (Grad) {
       const double fp = live ? a * e * (dT - b * T) : 0.0;  // d(a e^(−bρ) T)/dρ
-      const double cu = fp * w - 2.0 * fw * inv - f * dw * c * inv;
-      const double cv = f * dw * inv;
-      const double A0 = cu * ux + cv * vx[j], A1 = cu * uy + cv * vy[j], A2 = cu * uz + cv * vz[j];
+      double cu = fp * w - 2.0 * fw * inv - f * dw * c * inv;
+      double cv = f * dw * inv;
+      if constexpr (Weighted) cu *= wj, cv *= wj;
+      double A0 = cu * ux + cv * dx, A1 = cu * uy + cv * dy, A2 = cu * uz + cv * dz;
+      if constexpr (Weighted) {
+        A0 -= fw * wb->gx[ix[j]];
+        A1 -= fw * wb->gy[ix[j]];
+        A2 -= fw * wb->gz[ix[j]];
+      }
       g00 += xx * A0; g01 += xx * A1; g02 += xx * A2;
       g10 += yy * A0; g11 += yy * A1; g12 += yy * A2;
       g20 += zz * A0; g21 += zz * A1; g22 += zz * A2;
       g30 += xy * A0; g31 += xy * A1; g32 += xy * A2;
       g40 += xz * A0; g41 += xz * A1; g42 += xz * A2;
       g50 += yz * A0; g51 += yz * A1; g52 += yz * A2;
-      const double B = fw * inv;
+      const double B = fwa * inv;
       h0 += B * ux;
       h1 += B * uy;
       h2 += B * uz;
     }
   }
-  const double s[6] = {s0, s1, s2, s3, s4, s5};
-  for (int i = 0; i < 6; ++i) out.s[i] += s[i];
+  const double sums[6] = {s0, s1, s2, s3, s4, s5};
+  for (int i = 0; i < 6; ++i) out.s[i] += sums[i];
   if constexpr (Grad) {
     const double g[18] = {g00, g01, g02, g10, g11, g12, g20, g21, g22,
                           g30, g31, g32, g40, g41, g42, g50, g51, g52};
@@ -213,11 +234,12 @@ template <bool Grad, class Law>
 }
 
 // The law is a template parameter so the loop is specialised and vectorised per N. The x86-64
-// build also gets an AVX2/FMA clone chosen at load time (2× faster here); each point's sum is
-// then the same on every thread, so results stay independent of the thread count (they may
-// differ in the last bits between machines with and without AVX2).
+// build also gets AVX-512 and AVX2/FMA clones chosen at load time (AVX2 2× faster than SSE2;
+// AVX-512 another 1.7× on the exact sum here); each point's sum is then the same on every
+// thread, so results stay independent of the thread count (they may differ in the last bits
+// between machines with different vector units).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define ANGIO_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define ANGIO_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define ANGIO_KERNEL_CLONES
 #endif
@@ -227,12 +249,27 @@ ANGIO_KERNEL_CLONES void near_dispatch(const SourceArrays& src, std::size_t begi
                                        const Vec3& x, const RadialLaw& rad, int integer_m,
                                        double pow_m, NearSums& out) {
   switch (integer_m) {
-    case 0: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<0>{}, out);
-    case 1: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<1>{}, out);
-    case 2: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<2>{}, out);
-    case 3: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<3>{}, out);
-    case 4: return near_run<Grad>(src, begin, end, x, rad, IntegerLaw<4>{}, out);
-    default: return near_run<Grad>(src, begin, end, x, rad, PowLaw{pow_m}, out);
+    case 0: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<0>{}, nullptr, out);
+    case 1: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<1>{}, nullptr, out);
+    case 2: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<2>{}, nullptr, out);
+    case 3: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<3>{}, nullptr, out);
+    case 4: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<4>{}, nullptr, out);
+    default: return near_run<Grad, false>(src, begin, end, x, rad, PowLaw{pow_m}, nullptr, out);
+  }
+}
+
+// The same with the row's blend weights (Impl::blended_row).
+template <bool Grad>
+ANGIO_KERNEL_CLONES void weighted_dispatch(const SourceArrays& src, std::size_t begin, std::size_t end,
+                                           const Vec3& x, const RadialLaw& rad, int integer_m,
+                                           double pow_m, const RowBlend& wb, NearSums& out) {
+  switch (integer_m) {
+    case 0: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<0>{}, &wb, out);
+    case 1: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<1>{}, &wb, out);
+    case 2: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<2>{}, &wb, out);
+    case 3: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<3>{}, &wb, out);
+    case 4: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<4>{}, &wb, out);
+    default: return near_run<Grad, true>(src, begin, end, x, rad, PowLaw{pow_m}, &wb, out);
   }
 }
 
@@ -250,10 +287,12 @@ struct LinearCells {
 // Cells [begin, end) by their aggregates (see far_cell below for the formula); the result goes
 // into NearSums' R-gradient form so near and far share the conversion. Empty cells have w0 =
 // s = 0 and add exact zeros.
-template <bool Grad>
+// With Blend, cell j (x index j − row) counts with weight β = 1 − α of the row's blend, and
+// ∂(βσ)/∂R = β ∂σ/∂R + σ ∇α (∂β/∂R = +∇α as R = c − x).
+template <bool Grad, bool Blend>
 [[gnu::always_inline]] inline void far_run(const LinearCells& fc, std::size_t begin,
                                            std::size_t end, const Vec3& x, const RadialLaw& rad,
-                                           NearSums& out) {
+                                           const RowBlend* wb, std::size_t row, NearSums& out) {
   const double x0 = x[0], x1 = x[1], x2 = x[2];
   const double a = rad.a, b = rad.b;
   constexpr double eps = SproutStressField::kCoincidentRadius;
@@ -265,22 +304,26 @@ template <bool Grad>
                                g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
   for (std::size_t j = begin; j < end; ++j) {
     const double rx = fc.cx[j] - x0, ry = fc.cy[j] - x1, rz = fc.cz[j] - x2;
+    const double w0 = fc.w0[j], sx = fc.sx[j], sy = fc.sy[j], sz = fc.sz[j];
+    const double c00 = fc.c00[j], c11 = fc.c11[j], c22 = fc.c22[j];
+    const double c01 = fc.c01[j], c02 = fc.c02[j], c12 = fc.c12[j];
     const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
     const bool live = rho > eps;
     const double inv = live ? 1.0 / rho : 0.0;
     const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
-    const double W = fc.w0[j] + fc.sx[j] * ux + fc.sy[j] * uy + fc.sz[j] * uz;
-    const double Cx = fc.c00[j] * ux + fc.c01[j] * uy + fc.c02[j] * uz;
-    const double Cy = fc.c01[j] * ux + fc.c11[j] * uy + fc.c12[j] * uz;
-    const double Cz = fc.c02[j] * ux + fc.c12[j] * uy + fc.c22[j] * uz;
+    const double W = w0 + sx * ux + sy * uy + sz * uz;
+    const double Cx = c00 * ux + c01 * uy + c02 * uz;
+    const double Cy = c01 * ux + c11 * uy + c12 * uz;
+    const double Cz = c02 * ux + c12 * uy + c22 * uz;
     const double q = ux * Cx + uy * Cy + uz * Cz;
     const double tq = fc.tr[j] - q;
     const double eE = exp_clamped(-b * rho + 0.5 * b * b * q - 0.5 * b * inv * tq);
     double T, dT;
     rad.taper(rho, T, dT);
-    const double G = live ? a * T * W * eE : 0.0;
-    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz,
-                 yz = uy * uz;
+    const double G0 = live ? a * T * W * eE : 0.0;
+    const double beta = Blend ? 1.0 - wb->alpha[j - row] : 1.0;
+    const double G = beta * G0;
+    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz, yz = uy * uz;
     s0 += G * xx;
     s1 += G * yy;
     s2 += G * zz;
@@ -290,17 +333,22 @@ template <bool Grad>
     if constexpr (Grad) {
       // dG/dR = a e^E [dT W û + T W dE + T P∇W/ρ], dE = −b û + (b²/2 + b/2ρ) dq + b (t−q)/(2ρ²) û,
       // dq = 2 (Ĉû − q û)/ρ, ∇W = s. Then ∂σ_ij/∂R_k = u_i u_j (dG_k − 2G u_k/ρ) + G/ρ (δ_ik u_j + δ_jk u_i).
-      const double ae = live ? a * eE : 0.0;
+      const double ae = live ? beta * a * eE : 0.0;
       const double kq = (b * b + b * inv) * inv;  // (b²/2 + b/2ρ)·2/ρ
-      const double su = fc.sx[j] * ux + fc.sy[j] * uy + fc.sz[j] * uz;
+      const double su = sx * ux + sy * uy + sz * uz;
       const double cu = ae * (dT * W - b * T * W + 0.5 * b * tq * inv * inv * T * W -
-                              T * W * kq * q - T * su * inv) -
-                        2.0 * G * inv;
+                         T * W * kq * q - T * su * inv) -
+                   2.0 * G * inv;
       const double cc = ae * T * W * kq;
       const double cs = ae * T * inv;
-      const double A0 = cu * ux + cc * Cx + cs * fc.sx[j];
-      const double A1 = cu * uy + cc * Cy + cs * fc.sy[j];
-      const double A2 = cu * uz + cc * Cz + cs * fc.sz[j];
+      double A0 = cu * ux + cc * Cx + cs * sx;
+      double A1 = cu * uy + cc * Cy + cs * sy;
+      double A2 = cu * uz + cc * Cz + cs * sz;
+      if constexpr (Blend) {
+        A0 += G0 * wb->gx[j - row];
+        A1 += G0 * wb->gy[j - row];
+        A2 += G0 * wb->gz[j - row];
+      }
       g00 += xx * A0; g01 += xx * A1; g02 += xx * A2;
       g10 += yy * A0; g11 += yy * A1; g12 += yy * A2;
       g20 += zz * A0; g21 += zz * A1; g22 += zz * A2;
@@ -313,8 +361,8 @@ template <bool Grad>
       h2 += B * uz;
     }
   }
-  const double s[6] = {s0, s1, s2, s3, s4, s5};
-  for (int i = 0; i < 6; ++i) out.s[i] += s[i];
+  const double sums[6] = {s0, s1, s2, s3, s4, s5};
+  for (int i = 0; i < 6; ++i) out.s[i] += sums[i];
   if constexpr (Grad) {
     const double g[18] = {g00, g01, g02, g10, g11, g12, g20, g21, g22,
                           g30, g31, g32, g40, g41, g42, g50, g51, g52};
@@ -328,7 +376,14 @@ template <bool Grad>
 template <bool Grad>
 ANGIO_KERNEL_CLONES void far_dispatch(const LinearCells& fc, std::size_t begin, std::size_t end,
                                       const Vec3& x, const RadialLaw& rad, NearSums& out) {
-  far_run<Grad>(fc, begin, end, x, rad, out);
+  far_run<Grad, false>(fc, begin, end, x, rad, nullptr, 0, out);
+}
+
+template <bool Grad>
+ANGIO_KERNEL_CLONES void blended_far_dispatch(const LinearCells& fc, std::size_t begin, std::size_t end,
+                                              const Vec3& x, const RadialLaw& rad, const RowBlend& wb,
+                                              std::size_t row, NearSums& out) {
+  far_run<Grad, true>(fc, begin, end, x, rad, &wb, row, out);
 }
 
 // σ and ∂σ/∂x in their final form; far-field and blended cells add here.
@@ -454,6 +509,7 @@ struct SproutStressField::Impl {
   std::array<int, 3> n{1, 1, 1};
   std::vector<std::size_t> cell_start;  // size cells + 1
   bool far = false;
+  double cutoff = 0;                   // µm, r_c or the far field's reach if nearer; 0 = none
   int far_m = 0;                       // degree of the angular weight polynomial
   std::vector<double> angular_weight;  // its coefficients c_0..c_far_m
   std::vector<Monomial> monomials;
@@ -485,6 +541,11 @@ struct SproutStressField::Impl {
   void far_cells(std::size_t c0, std::size_t c1, const Vec3& x, bool with_gradient,
                  NearSums& sums, Accum& acc) const;
   bool axis_range(int axis, double centre, double radius, int& i0, int& i1) const;
+  // One row of cells [x0, x1] with the linear aggregates; [t0, t1] the cells that may be within
+  // the exact zone or its blend shell.
+  void blended_row(const Vec3& x, bool with_gradient, std::size_t row, int x0, int x1, int t0,
+                   int t1, int iy, int iz, std::uint64_t& pairs, NearSums& exact,
+                   NearSums& aggregate) const;
 };
 
 template <bool Grad>
@@ -506,6 +567,8 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
   require(std::isfinite(p.far_field_opening) && p.far_field_opening >= 1.5,
           "far-field opening must be >= 1.5 cell sizes");
   require(std::isfinite(p.cell_size) && p.cell_size >= 0, "cell size must be finite and >= 0");
+  require(std::isfinite(p.far_field_reach) && p.far_field_reach >= 0,
+          "far-field reach must be finite and >= 0 decay lengths (0 = none)");
   require(std::isfinite(p.far_field_blend) && p.far_field_blend > 0 && p.far_field_blend <= 1,
           "far-field blend width must be in (0, 1] cell sizes");
   require(p.mirror_planes.size() <= 3, "at most 3 mirror planes");
@@ -535,12 +598,19 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
                    : std::clamp(static_cast<int>(std::ceil(half_n)), 4, kMaxFarDegree);
   if (far) angular_weight = exact_weight ? binomial_weight(far_m) : chebyshev_weight(half_n, far_m);
 
+  // The far field's reach truncates the approximation, not the physics: the exact sum keeps
+  // every source.
+  cutoff = p.cutoff_radius;
+  if (far && p.far_field_reach > 0 && p.decay > 0) {
+    const double reach = p.far_field_reach / p.decay;
+    cutoff = cutoff > 0 ? std::min(cutoff, reach) : reach;
+  }
   radial.a = p.magnitude;
   radial.b = p.decay;
-  radial.cutoff = p.cutoff_radius;
-  if (p.cutoff_radius > 0) {
-    radial.taper_start = p.cutoff_radius * (1.0 - p.cutoff_taper);
-    radial.inv_width = p.cutoff_taper > 0 ? 1.0 / (p.cutoff_radius * p.cutoff_taper) : 1e300;
+  radial.cutoff = cutoff;
+  if (cutoff > 0) {
+    radial.taper_start = cutoff * (1.0 - p.cutoff_taper);
+    radial.inv_width = p.cutoff_taper > 0 ? 1.0 / (cutoff * p.cutoff_taper) : 1e300;
   }
 
   // Sources: each sprout, then its reflections across every non-empty subset of the planes
@@ -591,6 +661,7 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
   for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
   for (auto* v : {&src.px, &src.py, &src.pz, &src.vx, &src.vy, &src.vz}) v->resize(sources);
+  src.ix.resize(sources);
   for (std::size_t s = 0; s < sprouts.size(); ++s)
     for (std::size_t mask = 0; mask < images; ++mask) {
       source(s, mask, xi, vi);
@@ -601,6 +672,7 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
       src.vx[at] = vi[0];
       src.vy[at] = vi[1];
       src.vz[at] = vi[2];
+      src.ix[at] = static_cast<std::int32_t>(cell_index(xi) % static_cast<std::size_t>(n[0]));
     }
   if (far) build_aggregates();
 }
@@ -623,8 +695,15 @@ void SproutStressField::Impl::choose_grid(const Vec3& hi) {
     if (cells <= cap) break;
     h *= std::max(1.01, std::cbrt(cells / cap));
   }
-  for (int a = 0; a < 3; ++a)
+  // The grid starts a quarter cell below the lowest source. Sources often sit exactly on faces
+  // (tips stopped at a wall, sprouts on a symmetry plane, whose images span the plane evenly),
+  // and from the lowest one the faces are often whole multiples of h away: a cell boundary on a
+  // face would make each such source's cell, and so the far field's aggregates, hinge on its
+  // last bits (the x ↔ y mirror check of the square gel saw it as 1e-5 in u).
+  for (int a = 0; a < 3; ++a) {
+    lo[a] -= 0.25 * h;
     n[a] = static_cast<int>(std::max(1.0, std::ceil((hi[a] - lo[a]) / h)));
+  }
 }
 
 void SproutStressField::Impl::build_aggregates() {
@@ -685,10 +764,8 @@ void SproutStressField::Impl::build_aggregates() {
 void SproutStressField::Impl::far_cells(std::size_t c0, std::size_t c1, const Vec3& x,
                                         bool with_gradient, NearSums& sums, Accum& acc) const {
   if (far_m <= 1) {
-    if (with_gradient)
-      far_dispatch<true>(lin, c0, c1, x, radial, sums);
-    else
-      far_dispatch<false>(lin, c0, c1, x, radial, sums);
+    with_gradient ? far_dispatch<true>(lin, c0, c1, x, radial, sums)
+                  : far_dispatch<false>(lin, c0, c1, x, radial, sums);
     return;
   }
   for (std::size_t c = c0; c < c1; ++c)
@@ -760,10 +837,70 @@ bool SproutStressField::Impl::axis_range(int axis, double centre, double radius,
   return true;
 }
 
+// Along the row the distance to the cell centres is convex, so α (1 in the exact zone, the C¹
+// smoothstep of the distance over the blend shell, 0 beyond) rises and falls once: the row is
+// far [x0, e0), blended [e0, m0), exact [m0, m1], blended (m1, e1], far (e1, x1]. The exact sum
+// runs once over the sources of [e0, e1] with each cell's α; the aggregates over the rest with
+// 1 − α. Same blend as the per-cell form (α·exact + (1 − α)·aggregate, ∇α (exact − aggregate)
+// in the gradient), summed per row.
+void SproutStressField::Impl::blended_row(const Vec3& x, bool with_gradient, std::size_t row, int x0,
+                                          int x1, int t0, int t1, int iy, int iz,
+                                          std::uint64_t& pairs, NearSums& exact,
+                                          NearSums& aggregate) const {
+  const double open = params.far_field_opening * h;
+  const double blend = params.far_field_blend * h;
+  thread_local RowBlend wb;
+  if (wb.alpha.size() < static_cast<std::size_t>(n[0]))
+    for (auto* v : {&wb.alpha, &wb.gx, &wb.gy, &wb.gz}) v->assign(n[0], 0.0);
+  int e0 = t1 + 1, e1 = t0 - 1, m0 = t1 + 1, m1 = t0 - 1;
+  for (int ix = t0; ix <= t1; ++ix) {
+    const Vec3 offset = x - cell_centre(ix, iy, iz);
+    const double d2 = offset.squaredNorm();
+    double alpha = 0;
+    Vec3 grad = Vec3::Zero();
+    if (d2 <= open * open) {
+      alpha = 1;
+      m0 = std::min(m0, ix), m1 = std::max(m1, ix);
+    } else if (d2 < (open + blend) * (open + blend)) {
+      const double d = std::sqrt(d2);
+      const double sb = (d - open) / blend;
+      alpha = 1.0 - sb * sb * (3.0 - 2.0 * sb);
+      grad = (-6.0 * sb * (1.0 - sb) / blend / d) * offset;  // dα/dd · ∂d/∂x
+    }
+    wb.alpha[ix] = alpha, wb.gx[ix] = grad[0], wb.gy[ix] = grad[1], wb.gz[ix] = grad[2];
+    if (alpha > 0) e0 = std::min(e0, ix), e1 = std::max(e1, ix);
+  }
+  auto far_run_cells = [&](int b, int e, bool weighted) {  // cells [b, e) of the row
+    if (e <= b) return;
+    pairs += nonempty_before[row + e] - nonempty_before[row + b];
+    if (!weighted) {
+      with_gradient ? far_dispatch<true>(lin, row + b, row + e, x, radial, aggregate)
+                    : far_dispatch<false>(lin, row + b, row + e, x, radial, aggregate);
+      return;
+    }
+    with_gradient ? blended_far_dispatch<true>(lin, row + b, row + e, x, radial, wb, row, aggregate)
+                  : blended_far_dispatch<false>(lin, row + b, row + e, x, radial, wb, row, aggregate);
+  };
+  if (e1 < e0) return far_run_cells(x0, x1 + 1, false);  // the row passes outside the shell
+  far_run_cells(x0, e0, false);
+  if (m1 < m0) {
+    far_run_cells(e0, e1 + 1, true);
+  } else {
+    far_run_cells(e0, m0, true);
+    far_run_cells(m1 + 1, e1 + 1, true);
+  }
+  far_run_cells(e1 + 1, x1 + 1, false);
+  const std::size_t b = cell_start[row + e0], e = cell_start[row + e1 + 1];
+  if (b == e) return;
+  pairs += e - b;
+  with_gradient ? weighted_dispatch<true>(src, b, e, x, radial, integer_m, pow_m, wb, exact)
+                : weighted_dispatch<false>(src, b, e, x, radial, integer_m, pow_m, wb, exact);
+}
+
 StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gradient) const {
   StressSample result;
   if (sources == 0) return result;
-  const double rc = params.cutoff_radius;
+  const double rc = cutoff;
   const bool cut = rc > 0;
   const double big = 1e300;
   const double slack = cut ? 1e-9 * rc : 0.0;  // never prune a cell a rounding away from r_c
@@ -823,6 +960,10 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
         t0 = static_cast<int>(std::clamp(f0, static_cast<double>(x0), static_cast<double>(x1 + 1)));
         t1 = static_cast<int>(std::clamp(f1, static_cast<double>(x0 - 1), static_cast<double>(x1)));
         if (t1 < t0) t0 = x1 + 1, t1 = x1;
+      }
+      if (far_m <= 1) {  // the vectorised aggregates: the whole row in at most five runs
+        blended_row(x, with_gradient, row, x0, x1, t0, t1, iy, iz, pairs, near_sums, far_sums);
+        continue;
       }
       far_run_cells(x0, std::min(t0, x1 + 1));
       std::size_t run_begin = 0, run_end = 0;

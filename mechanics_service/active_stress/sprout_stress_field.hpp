@@ -26,7 +26,7 @@
 // - far field: cells of the index whose centre is farther than far_field_opening·h from x are
 //   replaced by one cell aggregate (centroid, direction moments, position covariance); cells in
 //   the next shell (width far_field_blend·h) are blended smoothly (C¹ in x) between exact and
-//   aggregate. The aggregate needs cos^N(ψ/2) as a polynomial in v̂·û: for an even integer
+//   aggregate; sources beyond far_field_reach/b are dropped as by a cutoff. The aggregate needs cos^N(ψ/2) as a polynomial in v̂·û: for an even integer
 //   N ≤ 8 it is one (exact); for any other N ≤ 16 it is the Chebyshev interpolant of degree
 //   clamp(⌈N/2⌉, 4, 8), whose error is measured per N in docs/active_stress.md. Beyond N = 16
 //   every cell is summed exactly and far_field_active() is false.
@@ -78,6 +78,11 @@ struct SproutStressParameters {
   double far_field_blend = 1.0;    // width of the exact→aggregate blend shell, cell sizes, (0, 1]
   double cell_size = 0.0;          // µm, index cell edge h; 0 = automatic: 2/b with the far
                                    // field, 1/b without (enlarged if the grid would be huge)
+  // With the far field, sources beyond this many decay lengths 1/b are dropped (through the
+  // cutoff's taper, so r_c = min(r_c, reach/b)); 0 = none. At 16, e^(−bρ) < 1.2e-7 and a uniform
+  // density loses a share of σ_A of 1.6e-5: below the far field's own error, and it removes most
+  // far cells of a gel ten decay lengths across. The exact sum (far_field = false) never truncates.
+  double far_field_reach = 16.0;
   bool operator==(const SproutStressParameters&) const = default;
 };
 

@@ -232,6 +232,10 @@ FeProblem GelModel::begin_solve(const SolveLoads& loads, const ActiveStressSourc
                                 PhaseTimes& times) {
   assembly_->set_solve(loads.phi, loads.scale, field, dt);
   assembly_->begin_solve(u_);
+  // Each solve starts on a fresh factorisation (kept only within the solve), so its answer
+  // depends on the committed state alone: a run resumed from a checkpoint solves as the
+  // uninterrupted one did, to the last bit.
+  linear_->forget_kept_factorisation();
   return FeProblem(*assembly_, *constraints_, *tangent_, u_, times);
 }
 

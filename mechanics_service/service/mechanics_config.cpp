@@ -88,6 +88,7 @@ MechanicsParameters parameters_from_proto(const v1::MechanicsConfig& c) {
   const v1::FiniteStrainProperties engine = engine_properties(c);
   p.active = active_stress(c.active_stress());
   p.active.field.far_field = !engine.active_stress_exact_sum();  // the field's other knobs keep its defaults
+  p.active.field.far_field_reach = engine.active_stress_far_reach();
   p.solver = solver(c.solver(), engine);
   return p;
 }

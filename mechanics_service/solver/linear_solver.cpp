@@ -7,6 +7,9 @@
 #include <Eigen/SparseLU>
 #include <Eigen/UmfPackSupport>
 
+#include <string>
+#include <tuple>
+
 namespace angio::mechanics {
 
 using SpMat = Eigen::SparseMatrix<double>;
@@ -35,13 +38,18 @@ struct LinearSolver::Impl {
   Eigen::UmfPackLU<SpMat> umfpack;
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower> ldlt;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
-  Cholesky symmetric_part_factor;  // BiCGSTAB's preconditioner
+  Cholesky symmetric_part_factor;  // the Krylov solvers' preconditioner, kept across tangents
   Eigen::BiCGSTAB<SpMat, SymmetricPartPreconditioner> bicgstab;
+  Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, SymmetricPartPreconditioner> cg;
   bool cholmod_analysed = false, umfpack_analysed = false, ldlt_analysed = false, lu_analysed = false,
        symmetric_part_analysed = false;
-  enum { none, use_cholmod, use_umfpack, use_ldlt, use_lu, use_bicgstab } active = none;
+  enum { none, use_cholmod, use_umfpack, use_ldlt, use_lu, use_bicgstab, use_cg } active = none;
   SpMat symmetric_part;
-  const SpMat* k = nullptr;  // the K BiCGSTAB solves (for its SparseLU fallback)
+  const SpMat* k = nullptr;  // the K a Krylov solver solves (for its refresh and LU fallback)
+  bool k_symmetric = false;
+  bool have_factor = false;   // symmetric_part_factor holds a usable (possibly older) factorisation
+  bool factor_fresh = false;  // ... of the current K
+  int last_iterations = 0;    // of the last Krylov solve
 };
 
 LinearSolver::LinearSolver(LinearSolverKind kind) : impl_(std::make_unique<Impl>()), kind_(kind) {
@@ -50,22 +58,46 @@ LinearSolver::LinearSolver(LinearSolverKind kind) : impl_(std::make_unique<Impl>
   impl_->symmetric_part_factor.cholmod().print = 0;
   impl_->bicgstab.setTolerance(kKrylovTolerance);
   impl_->bicgstab.setMaxIterations(kKrylovMaxIterations);
+  impl_->cg.setTolerance(kKrylovTolerance);
+  impl_->cg.setMaxIterations(kKrylovMaxIterations);
 }
 
-// CHOLMOD of ½(K + Kᵀ) as BiCGSTAB's preconditioner; false when it is not positive definite.
-bool LinearSolver::factorize_krylov(const SpMat& k) {
+// CHOLMOD of K (symmetric) or of ½(K + Kᵀ) as the Krylov preconditioner; false when it is not
+// positive definite.
+bool LinearSolver::refresh_preconditioner(const SpMat& k, bool symmetric) {
   Impl& m = *impl_;
-  m.symmetric_part = 0.5 * (k + SpMat(k.transpose()));
+  if (!symmetric) m.symmetric_part = 0.5 * (k + SpMat(k.transpose()));
+  const SpMat& sym = symmetric ? k : m.symmetric_part;
   if (!m.symmetric_part_analysed)
-    m.symmetric_part_factor.analyzePattern(m.symmetric_part), m.symmetric_part_analysed = true;
-  m.symmetric_part_factor.factorize(m.symmetric_part);
-  if (m.symmetric_part_factor.info() != Eigen::Success) return false;
-  m.bicgstab.compute(k);
-  m.bicgstab.preconditioner().factor = &m.symmetric_part_factor;
+    m.symmetric_part_factor.analyzePattern(sym), m.symmetric_part_analysed = true;
+  m.symmetric_part_factor.factorize(sym);
+  ++factorisations_;
+  m.have_factor = m.factor_fresh = m.symmetric_part_factor.info() == Eigen::Success;
+  return m.have_factor;
+}
+
+// The kept factorisation serves while the last solve converged in kKeptFactorIterations.
+bool LinearSolver::factorize_krylov(const SpMat& k, bool symmetric) {
+  Impl& m = *impl_;
+  const bool keep = m.have_factor && m.k_symmetric == symmetric && m.last_iterations <= kKeptFactorIterations;
+  if (keep)
+    m.factor_fresh = false;
+  else if (!refresh_preconditioner(k, symmetric))
+    return false;
+  if (symmetric) {
+    m.cg.compute(k);
+    m.cg.preconditioner().factor = &m.symmetric_part_factor;
+  } else {
+    m.bicgstab.compute(k);
+    m.bicgstab.preconditioner().factor = &m.symmetric_part_factor;
+  }
   m.k = &k;
+  m.k_symmetric = symmetric;
   return true;
 }
 LinearSolver::~LinearSolver() = default;
+
+void LinearSolver::forget_kept_factorisation() { impl_->have_factor = false; }
 
 bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
   Impl& m = *impl_;
@@ -77,21 +109,25 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
   auto try_cholmod = [&]() {
     if (!m.cholmod_analysed) m.cholmod.analyzePattern(*sym), m.cholmod_analysed = true;
     m.cholmod.factorize(*sym);
+    ++factorisations_;
     return m.cholmod.info() == Eigen::Success;
   };
   auto try_umfpack = [&]() {
     if (!m.umfpack_analysed) m.umfpack.analyzePattern(k), m.umfpack_analysed = true;
     m.umfpack.factorize(k);
+    ++factorisations_;
     return m.umfpack.info() == Eigen::Success;
   };
   auto try_ldlt = [&]() {
     if (!m.ldlt_analysed) m.ldlt.analyzePattern(*sym), m.ldlt_analysed = true;
     m.ldlt.factorize(*sym);
+    ++factorisations_;
     return m.ldlt.info() == Eigen::Success;
   };
   auto try_lu = [&]() {
     if (!m.lu_analysed) m.lu.analyzePattern(k), m.lu_analysed = true;
     m.lu.factorize(k);
+    ++factorisations_;
     return m.lu.info() == Eigen::Success;
   };
   const std::string approx = symmetric ? "" : " (symmetric part of a non-symmetric tangent)";
@@ -99,11 +135,13 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
     case LinearSolverKind::automatic:
       // Measured (docs/mechanics.md): Eigen's LU factorises the LAC tangent 3× faster than
       // UMFPACK on this machine's reference BLAS; UMFPACK stays as the fallback.
-      if (symmetric) {
+      if (symmetric && k.rows() > kDirectLuEquations && factorize_krylov(k, true)) {
+        return m.active = Impl::use_cg, method_ = "cg, kept cholmod", true;
+      } else if (symmetric) {
         if (try_cholmod()) return m.active = Impl::use_cholmod, method_ = "cholmod", true;
         if (try_lu()) return m.active = Impl::use_lu, method_ = "eigen sparse lu (cholmod failed: not SPD)", true;
-      } else if (k.rows() > kDirectLuEquations && factorize_krylov(k)) {
-        return m.active = Impl::use_bicgstab, method_ = "bicgstab, cholmod of the symmetric part", true;
+      } else if (k.rows() > kDirectLuEquations && factorize_krylov(k, false)) {
+        return m.active = Impl::use_bicgstab, method_ = "bicgstab, kept cholmod of the symmetric part", true;
       } else if (try_lu()) {
         return m.active = Impl::use_lu, method_ = "eigen sparse lu (non-symmetric tangent)", true;
       }
@@ -123,7 +161,7 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
       break;
     case LinearSolverKind::bicgstab:
       if (symmetric && try_cholmod()) return m.active = Impl::use_cholmod, method_ = "cholmod (symmetric tangent)", true;
-      if (factorize_krylov(k)) return m.active = Impl::use_bicgstab, method_ = "bicgstab, cholmod of the symmetric part", true;
+      if (factorize_krylov(k, false)) return m.active = Impl::use_bicgstab, method_ = "bicgstab, kept cholmod of the symmetric part", true;
       if (try_lu()) return m.active = Impl::use_lu, method_ = "eigen sparse lu (symmetric part not SPD)", true;
       break;
   }
@@ -134,19 +172,38 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
 
 Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs) {
   Impl& m = *impl_;
-  if (m.active == Impl::use_bicgstab) {
-    Eigen::VectorXd x = m.bicgstab.solve(rhs);
-    if (m.bicgstab.info() == Eigen::Success) return x;
+  if (m.active == Impl::use_bicgstab || m.active == Impl::use_cg) {
+    auto krylov = [&](int& iterations) -> std::pair<Eigen::VectorXd, bool> {
+      if (m.active == Impl::use_cg) {
+        Eigen::VectorXd x = m.cg.solve(rhs);
+        iterations = int(m.cg.iterations());
+        return {x, m.cg.info() == Eigen::Success};
+      }
+      Eigen::VectorXd x = m.bicgstab.solve(rhs);
+      iterations = int(m.bicgstab.iterations());
+      return {x, m.bicgstab.info() == Eigen::Success};
+    };
+    if (!m.factor_fresh) ++kept_factor_solves_;
+    auto [x, ok] = krylov(m.last_iterations);
+    if (!ok && !m.factor_fresh && refresh_preconditioner(*m.k, m.k_symmetric)) {
+      --kept_factor_solves_;  // it was not solved on the kept one after all
+      std::tie(x, ok) = krylov(m.last_iterations);
+    }
+    if (ok) return x;
     // Not converged (or broke down): the exact LU of the same K instead.
+    m.have_factor = false;
     if (!m.lu_analysed) m.lu.analyzePattern(*m.k), m.lu_analysed = true;
     m.lu.factorize(*m.k);
+    ++factorisations_;
+    const char* which = m.active == Impl::use_cg ? "cg" : "bicgstab";
     if (m.lu.info() != Eigen::Success) {
       m.active = Impl::none;
-      method_ = "bicgstab did not converge and sparse lu failed (singular tangent)";
+      method_ = std::string(which) + " did not converge and sparse lu failed (singular tangent)";
       return Eigen::VectorXd::Constant(rhs.size(), std::numeric_limits<double>::quiet_NaN());
     }
     m.active = Impl::use_lu;
-    method_ = "eigen sparse lu (bicgstab did not converge in " + std::to_string(kKrylovMaxIterations) + " iterations)";
+    method_ = "eigen sparse lu (" + std::string(which) + " did not converge in " +
+              std::to_string(kKrylovMaxIterations) + " iterations)";
   }
   switch (impl_->active) {
     case Impl::use_cholmod: return impl_->cholmod.solve(rhs);

@@ -118,6 +118,25 @@ TEST(PointLocator, DeformedMeshFindsEveryInsidePointAndLinearFieldsExactly) {
   check_linear_field_exact(loc, disp, rng);
 }
 
+TEST(PointLocator, NewtonFromAStartGuessAgreesWithTheColdStart) {
+  // A segment walk starts each solve from the last answer; the answer must not depend on it.
+  std::mt19937_64 rng(5);
+  const HexMesh m = distorted_box(rng);
+  const auto disp = deformed_displacement(m, rng);
+  const PointLocator loc(m, disp);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 500; ++i) {
+    const auto e = std::uint32_t(rng() % m.element_count());
+    const Vec3 xi(u(rng), u(rng), u(rng));
+    const Vec3 x = loc.position(e, xi);  // by the shape functions: independent of the Newton map
+    const auto cold = loc.natural_coordinates(e, x);
+    const auto warm = loc.natural_coordinates(e, x, xi + 0.3 * Vec3(u(rng), u(rng), u(rng)));
+    ASSERT_TRUE(cold && warm) << "point " << i;
+    EXPECT_LT((*cold - xi).norm(), 1e-11);
+    EXPECT_LT((*warm - xi).norm(), 1e-11);
+  }
+}
+
 TEST(PointLocator, OutsidePointsAreNotFound) {
   std::mt19937_64 rng(13);
   const HexMesh m = distorted_box(rng);

@@ -440,8 +440,10 @@ TEST(Backend, WarmStartReachesTheColdAnswerWithFewerIterations) {
   EXPECT_LT(warm_its, cold_its);
 }
 
-TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
-  auto s = lac_setup({7, 2, 1});
+namespace {
+// A checkpointed backend and a fresh one restored from it solve the next loads bit for bit alike.
+void expect_restore_continues_bit_identically(std::array<int, 3> divisions, const char* linear_solver) {
+  auto s = lac_setup(divisions);
   auto p = gel_parameters();
   p.passive.fibres.quadrature_points = 80;
   MechanicsLoads l;
@@ -469,8 +471,20 @@ TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
   EXPECT_TRUE(rb.report.warm_started);
   EXPECT_EQ(ra.report.newton_iterations, rb.report.newton_iterations);
   EXPECT_EQ(a->checkpoint(), b->checkpoint());
+  EXPECT_NE(rb.report.linear_solver.find(linear_solver), std::string::npos) << rb.report.linear_solver;
   EXPECT_THROW(b->restore("angio-growth/1\n"), std::invalid_argument);
   EXPECT_THROW(b->restore(state.substr(0, state.size() - 3)), std::invalid_argument);
+}
+}  // namespace
+
+TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
+  expect_restore_continues_bit_identically({7, 2, 1}, "sparse lu");
+}
+
+// Above 6,000 unknowns the Krylov solver keeps its factorisation within a solve; each solve
+// starts on a fresh one, so a restored backend (which has none) solves as the running one did.
+TEST(Backend, RestoreOnARefinedMeshContinuesBitIdenticallyDespiteTheKeptFactorisation) {
+  expect_restore_continues_bit_identically({24, 10, 9}, "bicgstab, kept cholmod");
 }
 
 namespace {
@@ -595,12 +609,63 @@ TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
     ASSERT_TRUE(krylov.factorize(k, false));
     ASSERT_TRUE(automatic.factorize(k, false));
     const Eigen::VectorXd x_lu = lu.solve(b), x_krylov = krylov.solve(b);
-    EXPECT_EQ(krylov.method(), "bicgstab, cholmod of the symmetric part");
+    EXPECT_EQ(krylov.method(), "bicgstab, kept cholmod of the symmetric part");
     EXPECT_LT((k * x_krylov - b).norm() / b.norm(), 1e-11);
     EXPECT_LT((x_krylov - x_lu).norm() / x_lu.norm(), 1e-10);
     automatic.solve(b);
-    EXPECT_EQ(automatic.method(), n > kDirectLuEquations ? "bicgstab, cholmod of the symmetric part"
+    EXPECT_EQ(automatic.method(), n > kDirectLuEquations ? "bicgstab, kept cholmod of the symmetric part"
                                                            : "eigen sparse lu (non-symmetric tangent)");
+  }
+}
+
+// The Krylov paths keep their factorisation as the preconditioner of later tangents: a tangent
+// that moved a little is solved to the same tolerance on the old factor (no new factorisation),
+// one that moved a lot gets a fresh factor, and so does the first after forget_kept_factorisation();
+// symmetric systems take conjugate gradients.
+TEST(LinearSolver, KeptFactorisationSolvesLaterTangentsAndIsRefreshedWhenItNoLongerServes) {
+  const int n = int(kDirectLuEquations) + 100;
+  auto system = [n](double diagonal, double skew) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < n; ++i) {
+      t.emplace_back(i, i, diagonal + 0.3 * std::sin(0.01 * i));
+      if (i + 1 < n) t.emplace_back(i, i + 1, -1.0 + skew), t.emplace_back(i + 1, i, -1.0 - skew);
+    }
+    Eigen::SparseMatrix<double> k(n, n);
+    k.setFromTriplets(t.begin(), t.end());
+    k.makeCompressed();
+    return k;
+  };
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1, 1).array().cos();
+  for (const bool symmetric : {false, true}) {
+    const double skew = symmetric ? 0.0 : 0.05;
+    LinearSolver solver(LinearSolverKind::automatic);
+    Eigen::SparseMatrix<double> k = system(2.5, skew);
+    ASSERT_TRUE(solver.factorize(k, symmetric));
+    EXPECT_EQ(solver.method(), symmetric ? "cg, kept cholmod" : "bicgstab, kept cholmod of the symmetric part");
+    Eigen::VectorXd x = solver.solve(b);
+    EXPECT_LT((k * x - b).norm() / b.norm(), 1e-11);
+    EXPECT_EQ(solver.factorisations(), 1);
+    // A nearby tangent: solved on the kept factor, to the same tolerance.
+    k = system(2.52, skew);
+    ASSERT_TRUE(solver.factorize(k, symmetric));
+    x = solver.solve(b);
+    EXPECT_LT((k * x - b).norm() / b.norm(), 1e-11);
+    EXPECT_EQ(solver.factorisations(), 1);
+    EXPECT_EQ(solver.kept_factor_solves(), 1);
+    // A tangent far from the kept one: the kept factor no longer serves, a fresh one is made.
+    k = system(8.0, skew);
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_TRUE(solver.factorize(k, symmetric));
+      x = solver.solve(b);
+      EXPECT_LT((k * x - b).norm() / b.norm(), 1e-11) << "solve " << i;
+    }
+    EXPECT_EQ(solver.factorisations(), 2) << (symmetric ? "cg" : "bicgstab");
+    // A new solve of the backend forgets the kept factor: the same K is factorised afresh.
+    solver.forget_kept_factorisation();
+    ASSERT_TRUE(solver.factorize(k, symmetric));
+    x = solver.solve(b);
+    EXPECT_LT((k * x - b).norm() / b.norm(), 1e-11);
+    EXPECT_EQ(solver.factorisations(), 3);
   }
 }
 

@@ -42,6 +42,13 @@ add_test(NAME ConvergenceReport
           report=${PROJECT_SOURCE_DIR}/tools/convergence_report.py)
 set_tests_properties(ConvergenceReport PROPERTIES LABELS unit TIMEOUT 120)
 
+# tools/model_error.py: paired shifts against scipy's paired t-test, resolved and unresolved
+# shifts, the alignment bin that moved, and the refusals.
+add_test(NAME ModelError
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/model_error_test.py
+          tool=${PROJECT_SOURCE_DIR}/tools/model_error.py)
+set_tests_properties(ModelError PROPERTIES LABELS unit TIMEOUT 120)
+
 # --version and usage errors on every executable (issue 15).
 if(TARGET angio-growth AND TARGET angio-mechanics)
   add_test(NAME CliHabits

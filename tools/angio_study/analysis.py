@@ -77,6 +77,15 @@ def student_t_quantile(p, dof):
     return (lo + hi) / 2
 
 
+def pareto(points):
+    """Indices of the non-dominated (cost, error) points, by cost: nothing both cheaper and more accurate."""
+    front = []
+    for i, (c, e) in enumerate(points):
+        if not any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i):
+            front.append(i)
+    return sorted(front, key=lambda i: points[i][0])
+
+
 def interval95(values):
     """(low, high) of the 95 % t-interval of the mean, or None below two values."""
     mean, sd = mean_sd(values)
@@ -240,6 +249,19 @@ def pyplot():
     except ImportError:
         print("study: matplotlib not found (apt-get install python3-matplotlib): no plot", file=sys.stderr)
         return None
+
+
+def finish_cost_error_chart(fig, ax, xlabel, ylabel, title, png, legend_size=8):
+    """The cost-against-error charts' common frame: log-log axes, labels, grid, legend, saved PNG."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=legend_size)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
 
 
 def numeric_axis(summary):
