@@ -93,6 +93,14 @@ std::array<int, 3> PointLocator::cell_of(const Vec3& p) const {
 // same in/out answer from both elements. (An expanded form was tried: faster, but its rounding
 // let face points drift by 1e-5 µm between a gel and its mirror image within two steps.)
 std::optional<Vec3> PointLocator::natural_coordinates(std::uint32_t e, const Vec3& p, const Vec3& start) const {
+  // A start far outside e must not make a point look outside: Newton fails from there, so retry
+  // from the centre.
+  auto xi = newton_inverse(e, p, start);
+  if (!xi && !start.isZero()) xi = newton_inverse(e, p, Vec3::Zero());
+  return xi;
+}
+
+std::optional<Vec3> PointLocator::newton_inverse(std::uint32_t e, const Vec3& p, const Vec3& start) const {
   const Hex8Coordinates& x = coords_[e];
   const double size = (box_hi_[e] - box_lo_[e]).norm();
   Vec3 xi = start;

@@ -36,8 +36,9 @@ class PointLocator {
   std::optional<PointLocation> locate(const Vec3& p, std::int64_t hint = -1, std::int64_t exclude = -1) const;
 
   // Natural coordinates of p with respect to element e by Newton from `start` (nullopt when
-  // Newton fails, e.g. far outside e). Does not check the [-1, 1] range. A start near the answer
-  // (a walk along a segment) saves iterations; the answer is the same to the Newton tolerance.
+  // Newton fails, e.g. far outside e; a start that fails is retried from ξ = 0). Does not check
+  // the [-1, 1] range. A start near the answer (a walk along a segment) saves iterations; the
+  // answer is the same to the Newton tolerance.
   std::optional<Vec3> natural_coordinates(std::uint32_t e, const Vec3& p,
                                           const Vec3& start = Vec3::Zero()) const;
   bool contains(const Vec3& xi) const;  // |ξ_i| <= 1 + tolerance
@@ -52,6 +53,7 @@ class PointLocator {
 
  private:
   void rebuild();
+  std::optional<Vec3> newton_inverse(std::uint32_t e, const Vec3& p, const Vec3& start) const;
   std::array<int, 3> cell_of(const Vec3& p) const;
 
   const HexMesh* mesh_;

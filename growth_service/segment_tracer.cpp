@@ -55,9 +55,7 @@ SegmentTracer::SegmentTracer(const geometry::PointLocator& locator, std::vector<
 }
 
 bool SegmentTracer::inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi, Vec3* guess) const {
-  auto r = guess ? locator_->natural_coordinates(e, x, *guess) : locator_->natural_coordinates(e, x);
-  // A guess far outside e must not make a point look outside: Newton fails from there, retry cold.
-  if (guess && !r) r = locator_->natural_coordinates(e, x);
+  const auto r = locator_->natural_coordinates(e, x, guess ? *guess : Vec3::Zero());
   if (guess && r) *guess = *r;
   // "Strict" still forgives rounding (1e-13): segments lying IN a boundary face stay inside.
   if (!r || !(strict ? r->cwiseAbs().maxCoeff() <= 1 + 1e-13 : locator_->contains(*r))) return false;

@@ -28,16 +28,20 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The LAC gel's boundary kinds for growth: walls where the gel is held or mirrored, free faces
+// where tips continue along them.
+std::map<std::string, BoundaryKind> lac_boundaries() {
+  return {{"x_min", BoundaryKind::Mesh}, {"y_min", BoundaryKind::Construct}, {"z_min", BoundaryKind::Construct},
+          {"x_max", BoundaryKind::Mesh}, {"y_max", BoundaryKind::Mesh},      {"z_max", BoundaryKind::Mesh}};
+}
+
 void run(double seeding_factor, std::uint64_t seed, bool quiet, double delta) {
   const auto mesh = geometry::make_box_mesh(geometry::Vec3(0, 0, 0), geometry::Vec3(10250, 2750, 1500), {28, 7, 4});
-  const std::map<std::string, BoundaryKind> lac{{"x_min", BoundaryKind::Mesh},      {"y_min", BoundaryKind::Construct},
-                                                {"z_min", BoundaryKind::Construct}, {"x_max", BoundaryKind::Mesh},
-                                                {"y_max", BoundaryKind::Mesh},      {"z_max", BoundaryKind::Mesh}};
   growth::GrowthParameters p = growth::parameters_from_proto(protocol::default_growth_config());
   p.seeding_density_per_ml *= seeding_factor;
   if (delta >= 0) p.anastomosis_distance = delta;
   auto t0 = std::chrono::steady_clock::now();
-  growth::GrowthModel m(mesh, lac, p, seed);
+  growth::GrowthModel m(mesh, lac_boundaries(), p, seed);
   m.initialise();
   const double t_init = seconds_since(t0);
   const auto times = growth::published_step_times(6.0);
@@ -113,12 +117,9 @@ struct CoupledRun {
 
 CoupledRun coupled(std::array<int, 3> div, double seeding_factor, std::uint64_t seed) {
   const auto mesh = geometry::make_box_mesh(geometry::Vec3(0, 0, 0), geometry::Vec3(10250, 2750, 1500), div);
-  const std::map<std::string, BoundaryKind> lac{{"x_min", BoundaryKind::Mesh},      {"y_min", BoundaryKind::Construct},
-                                                {"z_min", BoundaryKind::Construct}, {"x_max", BoundaryKind::Mesh},
-                                                {"y_max", BoundaryKind::Mesh},      {"z_max", BoundaryKind::Mesh}};
   growth::GrowthParameters p = growth::parameters_from_proto(protocol::default_growth_config());
   p.seeding_density_per_ml *= seeding_factor;
-  growth::GrowthModel m(mesh, lac, p, seed);
+  growth::GrowthModel m(mesh, lac_boundaries(), p, seed);
   m.initialise();
   const auto times = growth::published_step_times(6.0);
   std::vector<double> u(3 * mesh.node_count(), 0.0);

@@ -277,21 +277,29 @@ int main(int argc, char** argv) {
     SproutStressParameters p = gel_parameters();
     const SproutStressField exact(sprouts, p);
     const Timing ref_grad = time_batch(exact, points, true, ref, 0);
+    auto row = [&](const SproutStressParameters& q, const char* far_label) {
+      const bool reference = q.cutoff_radius == 0 && !q.far_field;
+      const SproutStressField f(sprouts, q);
+      const Timing ts = time_batch(f, points, false, out);
+      const double es = stress_error(out, ref);
+      const Timing tg = reference ? ref_grad : time_batch(f, points, true, out);
+      const double eg = reference ? 0.0 : gradient_error(out, ref);
+      std::printf("| %zu | %zu | %s | %s | %.3f | %.3f | %.3f | %.3f | %.0f | %.2e | %.2e |\n", n,
+                  f.source_count(), q.cutoff_radius == 0 ? "none" : std::to_string(int(q.cutoff_radius)).c_str(),
+                  far_label, ts.seconds, ts.cpu, tg.seconds, tg.cpu, double(ts.pairs) / points.size(), es, eg);
+      std::fflush(stdout);
+    };
     for (double rc : {0.0, 1700.0, 2800.0, 4000.0})
       for (bool far : {false, true}) {
         p.cutoff_radius = rc;
         p.far_field = far;
-        const SproutStressField f(sprouts, p);
-        const Timing ts = time_batch(f, points, false, out);
-        const double es = stress_error(out, ref);
-        const Timing tg = (rc == 0 && !far) ? ref_grad : time_batch(f, points, true, out);
-        const double eg = (rc == 0 && !far) ? 0.0 : gradient_error(out, ref);
-        std::printf("| %zu | %zu | %s | %s | %.3f | %.3f | %.3f | %.3f | %.0f | %.2e | %.2e |\n", n,
-                    f.source_count(), rc == 0 ? "none" : std::to_string(int(rc)).c_str(),
-                    far ? "on" : "off", ts.seconds, ts.cpu, tg.seconds, tg.cpu,
-                    double(ts.pairs) / points.size(), es, eg);
-        std::fflush(stdout);
+        row(p, far ? "on" : "off");
       }
+    // The default far field drops sources beyond 16/b (far_field_reach); this row keeps them all.
+    SproutStressParameters every = gel_parameters();
+    every.far_field = true;
+    every.far_field_reach = 0;
+    row(every, "on, every source");
     if (!sweep || n != counts.back()) continue;
     std::printf("\nfar-field sweep, %zu sprouts, no cutoff (errors vs the exact sum)\n\n", n);
     std::printf("| cell µm | opening cells | stress wall s | stress cpu s | +grad wall s | "

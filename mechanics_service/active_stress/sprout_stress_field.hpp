@@ -69,9 +69,10 @@ struct SproutStressParameters {
   std::vector<MirrorPlane> mirror_planes;  // up to 3, mutually orthogonal; images = all 2^k − 1 reflections
   // Speed/accuracy knobs (added after the physical ones so positional initialisers still work).
   // Defaults = the recommendation of docs/active_stress.md: no cutoff, far field with 500 µm cells
-  // and an exact zone of 3 cells: σ_A error 1.8e-4, ∂σ_A/∂x error 6.5e-4 (Frobenius over the
-  // Gauss points, 20k sprouts), 7× cheaper than the exact sum and 1.5× cheaper (and 4× more
-  // accurate) than the exact sum cut at r_c = 2800 µm. far_field = false gives the exact sum.
+  // and an exact zone of 3 cells, sources beyond 16/b dropped: σ_A error 2.2e-4, ∂σ_A/∂x error
+  // 6.8e-4 (Frobenius over the Gauss points, 20k sprouts), 5× cheaper than the exact sum and
+  // cheaper and more accurate than the exact sum cut at r_c = 2800 µm. far_field = false gives
+  // the exact sum.
   double cutoff_taper = 0.1;       // share of r_c over which the C¹ taper runs, [0, 1); 0 = hard cut
   bool far_field = true;           // aggregate far cells (N ≤ 16; else exact)
   double far_field_opening = 3.0;  // exact within this many cell sizes of a cell centre, ≥ 1.5

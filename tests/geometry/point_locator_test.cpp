@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace angio::geometry {
@@ -134,6 +135,10 @@ TEST(PointLocator, NewtonFromAStartGuessAgreesWithTheColdStart) {
     ASSERT_TRUE(cold && warm) << "point " << i;
     EXPECT_LT((*cold - xi).norm(), 1e-11);
     EXPECT_LT((*warm - xi).norm(), 1e-11);
+    // A start Newton cannot work from (here not even finite) is retried from the centre.
+    const auto rescued = loc.natural_coordinates(e, x, Vec3::Constant(std::nan("")));
+    ASSERT_TRUE(rescued) << "point " << i;
+    EXPECT_LT((*rescued - xi).norm(), 1e-11);
   }
 }
 
