@@ -1,9 +1,17 @@
 # angio-run: config (YAML -> typed, validated), process supervision, the coupling scheme, the
 # observers that write the outputs, and the session that drives them. A library holds everything
 # but main() so the tests link the same code.
+# The fidelity table this build ships, compiled in from its JSON (re-read when the file changes).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/fidelity/lac_fidelity_table.json ANGIO_FIDELITY_TABLE_JSON)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS fidelity/lac_fidelity_table.json)
+configure_file(fidelity/shipped_fidelity_table.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/shipped_fidelity_table.cpp @ONLY)
+
 add_library(angio_orchestrator
   config/run_config.cpp
   config/yaml_document.cpp
+  fidelity/fidelity_table.cpp
+  fidelity/fidelity_choice.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/shipped_fidelity_table.cpp
   supervision/child_process.cpp
   supervision/interrupt.cpp
   supervision/failure.cpp

@@ -104,6 +104,8 @@ int main(int argc, char** argv) {
                  e.problems().size(), e.problems().size() == 1 ? "" : "s");
     return kExitConfigError;
   }
+  if (config.fidelity && (dry_run || options.progress == ProgressMode::kText))
+    std::fprintf(stderr, "angio-run: %s\n", config.fidelity->explanation().c_str());
   if (dry_run) {
     std::cout << resolved_yaml(config);
     // On stderr, so that stdout stays the resolved config that load_config reads back.

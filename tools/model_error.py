@@ -13,7 +13,8 @@ bound the seeds put on the setting's error.
 
 STUDY is a study folder of tools/study.py (runs/CASE/seedN/summary.json). Every case must have
 finished every seed the reference has (a missing or failed run stops the report, naming it).
-Metrics: ε_yy and ε_zz (summary probes.eyy / probes.ezz), the alignment histogram (each bin's
+Metrics: two of the box's strains, ε_yy and ε_zz unless --strains names others (summary
+probes.eyy / probes.ezz), the paired shift of the run's wall time, the alignment histogram (each bin's
 paired shift; the table gives the largest |t| over the bins and that bin's shift), and the cost:
 the mechanics service's compute seconds per run (the study runs one thread per run)."""
 import argparse
@@ -52,9 +53,9 @@ def read_case(folder):
     return runs
 
 
-def values(summary):
+def values(summary, strains):
     w = summary["wall_time_s"]
-    return {"eyy": summary["probes"]["eyy"], "ezz": summary["probes"]["ezz"],
+    return {**{k: summary["probes"][k] for k in strains},
             "alignment": summary["alignment_histogram"]["fractions"],
             "mechanics_s": w["mechanics_compute"], "total_s": w["total"]}
 
@@ -75,12 +76,12 @@ def alignment_shift(case, reference):
     return best
 
 
-def analyse(study, reference_name):
+def analyse(study, reference_name, strains=("eyy", "ezz")):
     root = os.path.join(study, "runs")
     names = sorted(os.listdir(root)) if os.path.isdir(root) else []
     if reference_name not in names:
         raise ReportError(f"{study}: no case '{reference_name}' (cases: {', '.join(names) or 'none'})")
-    data = {n: {s: values(v) for s, v in read_case(os.path.join(root, n)).items()} for n in names}
+    data = {n: {s: values(v, strains) for s, v in read_case(os.path.join(root, n)).items()} for n in names}
     ref = data[reference_name]
     rows = []
     for name in [reference_name] + [n for n in names if n != reference_name]:
@@ -90,13 +91,15 @@ def analyse(study, reference_name):
             raise ReportError(f"{study}: case '{name}' lacks seeds {missing} of the reference")
         common = {s: case[s] for s in ref}
         b, shift, t = alignment_shift(common, ref)
-        rows.append({"name": name, "seeds": sorted(ref),
-                     "mechanics_s": band([c["mechanics_s"] for c in common.values()])["mean"],
-                     "total_s": band([c["total_s"] for c in common.values()])["mean"],
-                     "eyy": band([c["eyy"] for c in common.values()]),
-                     "ezz": band([c["ezz"] for c in common.values()]),
-                     "d_eyy": paired(common, ref, "eyy"), "d_ezz": paired(common, ref, "ezz"),
-                     "alignment_bin": b, "alignment_shift": shift, "alignment_t": t})
+        row = {"name": name, "seeds": sorted(ref), "strains": list(strains),
+               "mechanics_s": band([c["mechanics_s"] for c in common.values()])["mean"],
+               "total_s": band([c["total_s"] for c in common.values()])["mean"],
+               "d_total_s": paired(common, ref, "total_s"),
+               "alignment_bin": b, "alignment_shift": shift, "alignment_t": t}
+        for k in strains:
+            row[k] = band([c[k] for c in common.values()])
+            row["d_" + k] = paired(common, ref, k)
+        rows.append(row)
     return rows
 
 
@@ -110,26 +113,30 @@ def fmt_band(b, digits=4):
 
 def markdown(rows, study):
     ref = rows[0]
+    a, b2 = ref["strains"]
+    ea, eb = "ε_" + a[1:], "ε_" + b2[1:]
     lines = [f"<!-- made by tools/model_error.py {study} -->", "",
              f"Seeds {', '.join(map(str, ref['seeds']))}; Δ = the setting minus `{ref['name']}`, paired by seed, "
              "mean ± 95 % t-interval; 'resolved' = the interval excludes 0.", "",
-             "| setting | mechanics s per run | total s per run | ε_yy | Δε_yy | ε_zz | Δε_zz | alignment: bin with the largest paired \\|t\\| | its shift | \\|t\\| |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             f"| setting | mechanics s per run | total s per run | Δ total s, paired | {ea} | Δ{ea} | {eb} | Δ{eb} | "
+             "alignment: bin with the largest paired \\|t\\| | its shift | \\|t\\| |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         is_ref = r is ref
-        d_yy = "—" if is_ref else fmt_band(r["d_eyy"]) + (" (resolved)" if resolved(r["d_eyy"]) else "")
-        d_zz = "—" if is_ref else fmt_band(r["d_ezz"]) + (" (resolved)" if resolved(r["d_ezz"]) else "")
+        d_yy = "—" if is_ref else fmt_band(r["d_" + a]) + (" (resolved)" if resolved(r["d_" + a]) else "")
+        d_zz = "—" if is_ref else fmt_band(r["d_" + b2]) + (" (resolved)" if resolved(r["d_" + b2]) else "")
+        d_t = "—" if is_ref else fmt_band(r["d_total_s"], 1) + (" (resolved)" if resolved(r["d_total_s"]) else "")
         b = r["alignment_bin"]
         lo, hi = 10 * b, 10 * (b + 1)
         shift = "—" if is_ref else fmt_band(r["alignment_shift"])
         t = "—" if is_ref else f"{r['alignment_t']:.1f}"
-        lines.append(f"| {r['name']} | {r['mechanics_s']:.1f} | {r['total_s']:.1f} | {fmt_band(r['eyy'])} | {d_yy} | "
-                     f"{fmt_band(r['ezz'])} | {d_zz} | {'—' if is_ref else f'{lo}–{hi}°'} | {shift} | {t} |")
+        lines.append(f"| {r['name']} | {r['mechanics_s']:.1f} | {r['total_s']:.1f} | {d_t} | {fmt_band(r[a])} | {d_yy} | "
+                     f"{fmt_band(r[b2])} | {d_zz} | {'—' if is_ref else f'{lo}–{hi}°'} | {shift} | {t} |")
     return "\n".join(lines) + "\n"
 
 
 def plot(rows, png, title):
-    """Cost against the 95 % bound on |Δε_yy| (the point), with the mean shift below it (the open
+    """Cost against the 95 % bound on the first strain's |Δε| (the point), with the mean shift below it (the open
     marker): with five seeds most shifts are not resolved, and the bound is what they establish,
     so the front is drawn on the bounds."""
     plt = pyplot()
@@ -137,24 +144,26 @@ def plot(rows, png, title):
         return
     ref = rows[0]
     fig, ax = plt.subplots(figsize=(8, 5.2))
-    scale = abs(ref["eyy"]["mean"])
+    first = ref["strains"][0]
+    scale = abs(ref[first]["mean"])
     others = rows[1:]
-    bounds = [(r["mechanics_s"], (abs(r["d_eyy"]["mean"]) + r["d_eyy"]["half95"]) / scale) for r in others]
+    bounds = [(r["mechanics_s"], (abs(r["d_" + first]["mean"]) + r["d_" + first]["half95"]) / scale) for r in others]
     front = pareto(bounds)
     ax.plot([bounds[i][0] for i in front], [bounds[i][1] for i in front], "k--", lw=1,
             label="non-dominated front (95 % bounds)")
     for r, (c, bound) in zip(others, bounds):
-        mean = max(abs(r["d_eyy"]["mean"]) / scale, 1e-4)
+        mean = max(abs(r["d_" + first]["mean"]) / scale, 1e-4)
         style = dict(marker="*", s=160, c="tab:red") if r["name"] == "default" else dict(marker="o", s=40, c="tab:blue")
         ax.scatter([c], [bound], zorder=3, **style)
         ax.scatter([c], [mean], zorder=3, marker="o", s=18, facecolors="none", edgecolors="tab:gray")
         ax.plot([c, c], [mean, bound], c="tab:gray", lw=1)
         ax.annotate(r["name"], (c, bound), textcoords="offset points", xytext=(5, 4), fontsize=7)
-    noise = ref["eyy"]["sd"] / scale
-    ax.axhline(noise, color="tab:green", lw=1, ls=":", label=f"seed SD of ε_yy ({noise:.3f} of the mean)")
+    noise = ref[first]["sd"] / scale
+    label = "ε_" + first[1:]
+    ax.axhline(noise, color="tab:green", lw=1, ls=":", label=f"seed SD of {label} ({noise:.3f} of the mean)")
     ax.axvline(ref["mechanics_s"], color="tab:orange", lw=1, ls=":", label=f"reference's cost ({ref['mechanics_s']:.0f} s)")
     finish_cost_error_chart(fig, ax, "mechanics compute seconds per run (one thread)",
-                            "|Δ day-6 ε_yy| / reference mean: 95 % bound (dot), mean (circle)", title, png, 7)
+                            f"|Δ day-6 {label}| / reference mean: 95 % bound (dot), mean (circle)", title, png, 7)
 
 
 def main():
@@ -164,9 +173,14 @@ def main():
     ap.add_argument("--markdown")
     ap.add_argument("--png")
     ap.add_argument("--json")
+    ap.add_argument("--strains", default="eyy,ezz",
+                    help="the two summary probes to compare, the first charted (SAC contracts along x and z: exx,ezz)")
     args = ap.parse_args()
+    strains = tuple(args.strains.split(","))
+    if len(strains) != 2:
+        ap.error("--strains takes two probe names, e.g. eyy,ezz")
     try:
-        rows = analyse(args.study, args.reference)
+        rows = analyse(args.study, args.reference, strains)
     except ReportError as e:
         print(f"model_error: {e}", file=sys.stderr)
         return 2

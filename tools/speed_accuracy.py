@@ -10,20 +10,31 @@ difference of its displacements from the reference setting's is its error alone.
      angio-mechanics: the reference setting's replies to the recorded requests (REF, a trace).
   2. For each case, `angio-trace replay REF --set <case> --json`: the case's replies compared with
      the reference's, field by field, and the case's compute seconds (the service's own Timing).
-  error = max over all solves and nodes of |u − u_ref| / max |u_ref|; cost = compute seconds per
-  solve (one thread: backend_properties.threads = 1 in the reference and so in every case).
+  error = max over all solves and nodes of |u − u_ref| / max |u_ref|; contraction error = max over
+  all solves of the largest |ε − ε_ref| of the box's ε_xx, ε_yy, ε_zz (model.md §1, strain units);
+  cost = compute seconds per solve (one thread: backend_properties.threads = 1 in the reference
+  and so in every case).
+  3. With a `finer:` setting in the cases file, the reference itself against it: how well the
+     reference is known (the table's error floor).
 
-  tools/speed_accuracy.py RUN [--cases FILE] [--markdown F] [--png F] [--json F] [--bin BUILD/bin]
+  --fidelity-table F writes what `fidelity:` in a scene chooses from (docs/speed_accuracy.md,
+  "Fidelity per scene"): each case's whole mechanics setting, its cost and both errors, each error
+  with the floor added (a bound against the finer setting, by the triangle inequality).
+
+  tools/speed_accuracy.py RUN [--cases FILE] [--markdown F] [--png F] [--json F]
+                          [--fidelity-table F --scene NAME] [--bin BUILD/bin] [--replot JSON]
 RUN is a run directory with a trace.pb (e.g. of `angio-run configs/lac.yaml`). The cases file is
-YAML: `reference: [path=value, ...]` and `cases: [{name, set: [path=value, ...]}]`, each case's
-settings applied on top of the reference's; default configs/speed_accuracy/lac_mechanics.yaml.
+YAML: `reference: [path=value, ...]`, optional `finer: [path=value, ...]` and `cases: [{name,
+set: [path=value, ...]}]`, each case's (and finer's) settings applied on top of the reference's; default configs/speed_accuracy/lac_mechanics.yaml.
 Needs the build's angio-mechanics and angio-trace (build/bin) and python3-yaml."""
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 
 import yaml
@@ -65,44 +76,176 @@ def replay(bin_dir, trace, settings, workdir, name, record=None):
         log.close()
 
 
-def max_displacement(bin_dir, trace_path):
+def trace_module(bin_dir):
     sys.path.insert(0, os.path.join(bin_dir, "..", "python"))  # the build's package, with its generated messages_pb2
     from angiocosim import trace
-    largest = 0.0
-    with trace.open(trace_path) as t:
-        for r in t.records():
-            e = r.envelope()
-            if r.direction == "REPLY" and e.HasField("mechanics_reply"):
-                largest = max([largest] + [abs(v) for v in e.mechanics_reply.kinematics.displacement])
-    return largest
+    return trace
+
+
+def displacements(bin_dir, trace_path):
+    """u of every mechanics reply of a trace, in order (one list of 3 per node each)."""
+    with trace_module(bin_dir).open(trace_path) as t:
+        return [list(e.mechanics_reply.kinematics.displacement) for e in (r.envelope() for r in t.records())
+                if e.HasField("mechanics_reply")]
+
+
+class BoxStrains:
+    """The box's ε_xx, ε_yy, ε_zz of model.md §1 as geometry/probes.cpp takes them: the contraction
+    from the corner where the symmetry planes meet (the coordinates' maxima) to the node with that
+    axis at its minimum. The mesh is the run's mechanics Init's; the two nodes must exist."""
+
+    def __init__(self, bin_dir, run_trace):
+        with trace_module(bin_dir).open(run_trace) as t:
+            mesh = next(e.init.mesh for e in (r.envelope() for r in t.records())
+                        if e.HasField("init") and e.init.HasField("mechanics"))
+        xyz = mesh.node_coordinates
+        nodes = [tuple(xyz[3 * i:3 * i + 3]) for i in range(len(xyz) // 3)]
+        lo = [min(n[a] for n in nodes) for a in range(3)]
+        hi = [max(n[a] for n in nodes) for a in range(3)]
+        size = max(h - l for h, l in zip(hi, lo))
+
+        def node_at(point):
+            best = min(range(len(nodes)), key=lambda i: max(abs(nodes[i][a] - point[a]) for a in range(3)))
+            if max(abs(nodes[best][a] - point[a]) for a in range(3)) > 1e-9 * size:
+                raise RuntimeError(f"the box's contraction needs a mesh node at {point}; this mesh has none")
+            return best
+        self.corner = node_at(hi)
+        self.ends = [node_at([lo[a] if a == axis else hi[a] for a in range(3)]) for axis in range(3)]
+        self.lengths = [hi[a] - lo[a] for a in range(3)]
+
+    def __call__(self, u):
+        return [(u[3 * self.ends[a] + a] - u[3 * self.corner + a]) / self.lengths[a] for a in range(3)]
+
+
+def compare(case_u, ref_u, strains):
+    """(max |Δu| over every solve and node, max |Δε| over every solve and box axis)."""
+    if len(case_u) != len(ref_u):
+        raise RuntimeError(f"{len(case_u)} solves against the reference's {len(ref_u)}")
+    du = max(max(abs(a - b) for a, b in zip(c, r)) for c, r in zip(case_u, ref_u))
+    de = max(max(abs(a - b) for a, b in zip(strains(c), strains(r))) for c, r in zip(case_u, ref_u))
+    return du, de
 
 
 def plot(rows, png, title):
+    """Cost against each error (displacement, box contraction), side by side; the points are
+    numbered, the names listed below, so that close settings stay readable."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8, 5.2))
-    points = [(r["seconds_per_solve"], max(r["error"], 1e-16)) for r in rows]
-    front = pareto(points)
-    ax.plot([points[i][0] for i in front], [points[i][1] for i in front], "k--", lw=1, label="non-dominated front")
-    for r, (c, e) in zip(rows, points):
-        style = dict(marker="*", s=160, c="tab:red") if r["name"] == "default" else dict(marker="o", s=40, c="tab:blue")
-        ax.scatter([c], [e], zorder=3, **style)
-        ax.annotate(r["name"], (c, e), textcoords="offset points", xytext=(5, 4), fontsize=7)
-    finish_cost_error_chart(fig, ax, "mechanics compute seconds per solve (one thread)",
-                            "max |u − u_ref| / max |u_ref| over all solves", title, png)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6.2))
+    for ax, key, label in ((axes[0], "error", "max |u − u_ref| / max |u_ref| over all solves"),
+                           (axes[1], "contraction_error", "max |ε − ε_ref| of the box over all solves")):
+        points = [(r["seconds_per_solve"], max(r[key], 1e-16)) for r in rows]
+        front = pareto(points)
+        ax.plot([points[i][0] for i in front], [points[i][1] for i in front], "k--", lw=1, label="non-dominated front")
+        for n, (r, (c, e)) in enumerate(zip(rows, points), 1):
+            style = dict(marker="*", s=160, c="tab:red") if r["name"] == "default" else dict(marker="o", s=36, c="tab:blue")
+            ax.scatter([c], [e], zorder=3, **style)
+            ax.annotate(str(n), (c, e), textcoords="offset points", xytext=(4, 3), fontsize=7)
+        if ax is axes[0]:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("mechanics compute seconds per solve (one thread)")
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3, which="both")
+            ax.legend(fontsize=8)
+    names = "   ".join(f"{n} {r['name']}" for n, r in enumerate(rows, 1))
+    fig.text(0.01, 0.01, "\n".join(textwrap.wrap(names + "   (zero errors drawn at 1e-16; the red star is the default)", 190)),
+             fontsize=7, va="bottom")
+    fig.subplots_adjust(bottom=0.2)
+    finish_cost_error_chart(fig, axes[1], "mechanics compute seconds per solve (one thread)",
+                            "max |ε − ε_ref| of the box over all solves", title, png)
+    fig.subplots_adjust(bottom=0.2)
+    fig.savefig(png, dpi=110)
 
 
-def markdown(rows, reference, run, solves):
+def replot(args):
+    """--replot JSON: the table and the chart again from a saved --json, without replaying."""
+    with open(args.replot) as f:
+        saved = json.load(f)
+    return saved["rows"], saved.get("finer"), saved["solves"], saved["max_u_ref"], saved["reference"]
+
+
+def markdown(rows, reference, run, solves, floor):
     front = set(pareto([(r["seconds_per_solve"], r["error"]) for r in rows]))
     lines = [f"<!-- made by tools/speed_accuracy.py {run} -->", "",
-             f"Reference: `{' '.join(reference)}`; {solves} solves replayed per setting.", "",
-             "| setting | on top of the reference | compute s per solve | max \\|Δu\\| / max \\|u_ref\\| | max \\|Δu\\| (µm) | on the front |",
-             "|---|---|---|---|---|---|"]
+             f"Reference: `{' '.join(reference)}`; {solves} solves replayed per setting.", ""]
+    if floor:
+        lines += [f"The reference against the finer `{' '.join(floor['set'])}`: max |Δu| / max |u_ref| "
+                  f"{floor['error']:.2e}, max |Δε| {floor['contraction_error']:.2e} (the fidelity table's floor).", ""]
+    lines += ["| setting | on top of the reference | compute s per solve | max \\|Δu\\| / max \\|u_ref\\| | max \\|Δu\\| (µm) "
+              "| max \\|Δε\\| (box) | on the front |",
+              "|---|---|---|---|---|---|---|"]
     for i, r in enumerate(rows):
         lines.append(f"| {r['name']} | `{' '.join(r['set']) or '—'}` | {r['seconds_per_solve']:.3f} | {r['error']:.2e} | "
-                     f"{r['max_abs']:.3g} | {'yes' if i in front else ''} |")
+                     f"{r['max_abs']:.3g} | {r['contraction_error']:.2e} | {'yes' if i in front else ''} |")
     return "\n".join(lines) + "\n"
+
+
+def whole_setting(reference, case_set):
+    """The reference's settings overlaid by a case's, without the thread count (a cost
+    normalisation, not part of the setting), as path=value strings sorted by path."""
+    merged = {}
+    for s in list(reference) + list(case_set):
+        path, value = s.split("=", 1)
+        merged[path] = value
+    merged.pop("backend_properties.threads", None)
+    return [f"{k}={v}" for k, v in sorted(merged.items())]
+
+
+def round_up(x, digits=3):
+    """x to `digits` significant figures, never below x: a rounded bound is still a bound."""
+    if x <= 0:
+        return 0.0
+    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.ceil(x / scale - 1e-9) * scale  # the 1e-9: x already on the grid up to rounding stays
+
+
+def fidelity_table(rows, spec, floor, scene, run, solves, scale):
+    """What a scene's `fidelity:` chooses from (orchestrator/fidelity/): every case as a whole
+    mechanics setting with its cost and its errors bounded against the finer setting."""
+    extra_u = floor["error"] if floor else 0.0
+    extra_e = floor["contraction_error"] if floor else 0.0
+    return {
+        "format": "angiocosim fidelity table 1",
+        "measured_on": {"scene": scene, "run": os.path.basename(os.path.normpath(run)), "solves": solves,
+                        "max_u_ref": scale, "date": time.strftime("%Y-%m-%d", time.gmtime()),
+                        "how": "tools/speed_accuracy.py (path by path, one thread)"},
+        "floor": {"displacement_error": extra_u, "contraction_error": extra_e,
+                  "against": whole_setting(spec["reference"], spec.get("finer", []))},
+        "rows": [{"name": r["name"], "settings": whole_setting(spec["reference"], r["set"]),
+                  "seconds_per_solve": round(r["seconds_per_solve"], 4),
+                  "displacement_error": float(f"{round_up(r['error'] + extra_u):.3g}"),
+                  "contraction_error": float(f"{round_up(r['contraction_error'] + extra_e):.3g}")} for r in rows],
+    }
+
+
+def measure(args, spec, work):
+    """The reference's recording, then every case (and the finer setting) against it."""
+    run_trace = os.path.join(args.run, "trace.pb")
+    strains = BoxStrains(args.bin, run_trace)
+    ref_trace = os.path.join(work, "reference.pb")
+    ref = replay(args.bin, run_trace, spec["reference"], work, "reference", record=ref_trace)
+    solves = ref["requests"] - 1
+    ref_u = displacements(args.bin, ref_trace)
+    scale = max(max(abs(v) for v in u) for u in ref_u)
+    rows = [{"name": "reference", "set": [], "seconds_per_solve": ref["compute_seconds"] / solves, "error": 0.0,
+             "max_abs": 0.0, "contraction_error": 0.0}]
+    print(f"reference: {rows[0]['seconds_per_solve']:.3f} s/solve, max |u| {scale:.4g} µm", flush=True)
+
+    def against_reference(name, settings):
+        case_trace = os.path.join(work, f"case{len(rows)}.pb")
+        r = replay(args.bin, ref_trace, settings, work, name, record=case_trace)
+        du, de = compare(displacements(args.bin, case_trace), ref_u, strains)
+        row = {"name": name, "set": settings, "seconds_per_solve": r["compute_seconds"] / solves,
+               "error": du / scale, "max_abs": du, "contraction_error": de}
+        print(f"{name}: {row['seconds_per_solve']:.3f} s/solve, error {row['error']:.2e}, Δε {de:.2e}", flush=True)
+        return row
+
+    for case in spec["cases"]:
+        rows.append(against_reference(case["name"], case["set"]))
+    floor = against_reference("finer", spec["finer"]) if spec.get("finer") else None
+    return rows, floor, solves, scale
 
 
 def main():
@@ -112,31 +255,31 @@ def main():
     ap.add_argument("--markdown")
     ap.add_argument("--png")
     ap.add_argument("--json")
+    ap.add_argument("--fidelity-table", help="write the table a scene's `fidelity:` chooses from (JSON)")
+    ap.add_argument("--scene", help="the scene's name in the fidelity table (e.g. LAC)")
     ap.add_argument("--bin", default=DEFAULT_BIN, help="the build's bin folder (angio-mechanics, angio-trace)")
+    ap.add_argument("--replot", metavar="JSON", help="make the table and chart from a saved --json instead of replaying")
     args = ap.parse_args()
+    if args.fidelity_table and not args.scene:
+        ap.error("--fidelity-table needs --scene")
     with open(args.cases) as f:
         spec = yaml.safe_load(f)
-    trace = os.path.join(args.run, "trace.pb")
-    with tempfile.TemporaryDirectory(prefix="angio-speed-accuracy-") as work:
-        ref_trace = os.path.join(work, "reference.pb")
-        ref = replay(args.bin, trace, spec["reference"], work, "reference", record=ref_trace)
-        solves = ref["requests"] - 1
-        scale = max_displacement(args.bin, ref_trace)
-        rows = [{"name": "reference", "set": [], "seconds_per_solve": ref["compute_seconds"] / solves, "error": 0.0,
-                 "max_abs": 0.0}]
-        print(f"reference: {rows[0]['seconds_per_solve']:.3f} s/solve, max |u| {scale:.4g} µm", flush=True)
-        for case in spec["cases"]:
-            r = replay(args.bin, ref_trace, case["set"], work, case["name"])
-            d = r["fields"].get("mechanics_reply.kinematics.displacement", {"max_absolute": 0.0})
-            rows.append({"name": case["name"], "set": case["set"], "seconds_per_solve": r["compute_seconds"] / solves,
-                         "error": d["max_absolute"] / scale, "max_abs": d["max_absolute"]})
-            print(f"{case['name']}: {rows[-1]['seconds_per_solve']:.3f} s/solve, error {rows[-1]['error']:.2e}", flush=True)
-    text = markdown(rows, spec["reference"], args.run, solves)
+    if args.replot:
+        rows, floor, solves, scale, spec["reference"] = replot(args)
+    else:
+        with tempfile.TemporaryDirectory(prefix="angio-speed-accuracy-") as work:
+            rows, floor, solves, scale = measure(args, spec, work)
+    text = markdown(rows, spec["reference"], args.run, solves, floor)
     print(text)
     if args.markdown:
         open(args.markdown, "w").write(text)
     if args.json:
-        json.dump({"reference": spec["reference"], "max_u_ref": scale, "solves": solves, "rows": rows}, open(args.json, "w"), indent=1)
+        json.dump({"reference": spec["reference"], "max_u_ref": scale, "solves": solves, "rows": rows, "finer": floor},
+                  open(args.json, "w"), indent=1)
+    if args.fidelity_table:
+        with open(args.fidelity_table, "w") as f:
+            json.dump(fidelity_table(rows, spec, floor, args.scene, args.run, solves, scale), f, indent=1, ensure_ascii=False)
+            f.write("\n")
     if args.png:
         plot(rows, args.png, f"mechanics cost against error, path by path ({os.path.basename(os.path.normpath(args.run))}, {solves} solves)")
     return 0

@@ -28,3 +28,18 @@ cases:
   - name: cheap          # far field, 80-point rule, loose tolerances
     set: [backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=80,
           solver.residual_tolerance=1e-6, solver.displacement_tolerance=1e-4]
+  # Combinations for the fidelity table (the cheaper side of the front)
+  - name: far field, 320-point rule
+    set: [backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=320,
+          solver.residual_tolerance=1e-8, solver.displacement_tolerance=1e-6]
+  - name: far field reach 12, 320-point rule, 1e-6/1e-4
+    set: [backend_properties.active_stress_exact_sum=false, backend_properties.active_stress_far_reach=12,
+          fibres.quadrature_points=320, solver.residual_tolerance=1e-6, solver.displacement_tolerance=1e-4]
+  - name: small strain, far field, 320-point rule
+    set: [backend=small_strain, backend_properties.active_stress_exact_sum=false, fibres.quadrature_points=320,
+          solver.residual_tolerance=1e-8, solver.displacement_tolerance=1e-6]
+  - name: small strain, cheap
+    set: [backend=small_strain, backend_properties.active_stress_exact_sum=false, backend_properties.active_stress_far_reach=12,
+          fibres.quadrature_points=80, solver.residual_tolerance=1e-6, solver.displacement_tolerance=1e-4]
+# How well the reference itself is known: a finer rule and tighter tolerances on top of it.
+finer: [fibres.quadrature_points=5760, solver.residual_tolerance=1e-12, solver.displacement_tolerance=1e-10]

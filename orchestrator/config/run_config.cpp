@@ -26,6 +26,7 @@
 #include "protocol/checkpoint_blob.hpp"
 #include "protocol/mesh_codec.hpp"
 #include "orchestrator/config/yaml_document.hpp"
+#include "orchestrator/fidelity/fidelity_choice.hpp"
 #include "protocol/backend_properties.hpp"
 #include "protocol/defaults.hpp"
 #include "protocol/parameters.hpp"
@@ -105,8 +106,15 @@ class Reader {
   Reader(std::string file, std::set<std::string> overridden)
       : file_(std::move(file)), overridden_(std::move(overridden)) {}
 
+  // A value put into the tree by something other than the file (the fidelity choice): where it
+  // is reported from.
+  void note_origin(const std::string& path, std::string origin) { origins_[path] = std::move(origin); }
+
   // Where `path` was written: its --set origin, or file:line:column of `node`.
   std::string where(const std::string& path, const YAML::Node& node) const {
+    for (const auto& [o, origin] : origins_) {
+      if (path == o || path.rfind(o + ".", 0) == 0) return origin + ":" + path;
+    }
     for (const auto& o : overridden_) {
       if (path == o || path.rfind(o + ".", 0) == 0 || o.rfind(path + ".", 0) == 0)
         return "--set:" + path;
@@ -339,6 +347,7 @@ class Reader {
     }
   }
 
+  std::map<std::string, std::string> origins_;
   std::string file_;
   std::set<std::string> overridden_;
   std::vector<std::string> problems_;
@@ -873,6 +882,98 @@ void read_service(Reader& in, const YAML::Node& node, const char* name, pb::Mess
               std::string("angio-") + name, launch, options, path);
 }
 
+// --- fidelity (orchestrator/fidelity/) ----------------------------------------------------------
+
+// The node at path parts[i..] under `section` (undefined when absent); const access, so that
+// nothing is inserted and the node keeps its file position.
+YAML::Node node_at(const YAML::Node& section, const std::vector<std::string>& parts, std::size_t i = 0) {
+  if (i == parts.size()) return section;
+  if (!section.IsDefined() || !section.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node child = section[parts[i]];
+  return node_at(child, parts, i + 1);
+}
+
+// What the scene fixes itself of the table's mechanics keys: a value written (file or --set).
+std::map<std::string, PinnedValue> pinned_mechanics(const Reader& in, const YAML::Node& mechanics,
+                                                    const FidelityTable& table) {
+  std::map<std::string, PinnedValue> pinned;
+  for (const auto& row : table.rows)
+    for (const auto& [path, value] : row.settings) {
+      const YAML::Node n = node_at(mechanics, split_path(path));
+      if (present(n) && !pinned.count(path))
+        pinned[path] = {n.IsScalar() ? n.Scalar() : YAML::Dump(n), in.where("mechanics." + path, n)};
+    }
+  return pinned;
+}
+
+// Writes the chosen row's settings into the tree's mechanics section, each reported as the
+// row's if it is refused later (a user's table may hold a value this build does not accept).
+void apply_fidelity_row(Reader& in, YAML::Node& root, const FidelityRow& row) {
+  if (!present(root["mechanics"])) root["mechanics"] = YAML::Node(YAML::NodeType::Map);
+  for (const auto& [path, value] : row.settings) {
+    YAML::Node n = root["mechanics"];
+    const auto parts = split_path(path);
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      if (!present(n[parts[i]])) n[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      n.reset(n[parts[i]]);
+    }
+    n[parts.back()] = YAML::Load(value);
+    in.note_origin("mechanics." + path, "fidelity '" + row.name + "'");
+  }
+}
+
+// fidelity: {contraction_error: E, displacement_error: E, table: FILE}: the cheapest setting of
+// the table that meets the target (orchestrator/fidelity/fidelity_choice.hpp), put into the tree
+// before the mechanics section is read, so that it is validated like anything written.
+std::optional<FidelityChoice> read_fidelity(Reader& in, YAML::Node& root, const std::string& config_path,
+                                            std::string& table_file) {
+  const YAML::Node node = static_cast<const YAML::Node&>(root)["fidelity"];  // const: inserts nothing
+  if (!present(node) || !in.check_keys(node, "fidelity", {"contraction_error", "displacement_error", "table"}))
+    return std::nullopt;
+  FidelityTarget target;
+  if (present(node["contraction_error"])) target.contraction_error = in.number(node["contraction_error"], "fidelity.contraction_error", kPositive);
+  if (present(node["displacement_error"])) target.displacement_error = in.number(node["displacement_error"], "fidelity.displacement_error", kPositive);
+  if (!present(node["contraction_error"]) && !present(node["displacement_error"]))
+    in.fail("fidelity", node, "needs contraction_error (max |Δε| of the box, strain units) or displacement_error (max |Δu| / max |u|)");
+  if (!target.contraction_error && !target.displacement_error) return std::nullopt;
+  const FidelityTable* table = &shipped_fidelity_table();
+  FidelityTable own;
+  if (present(node["table"])) {
+    const auto file = in.text(node["table"], "fidelity.table");
+    if (!file) return std::nullopt;
+    table_file = fs::absolute(fs::path(config_path).parent_path() / *file).lexically_normal().string();
+    std::ifstream f(table_file);
+    std::stringstream text;
+    text << f.rdbuf();
+    try {
+      if (!f) throw std::invalid_argument(table_file + ": cannot be read");
+      own = parse_fidelity_table(text.str(), table_file);
+    } catch (const std::invalid_argument& e) {
+      in.fail("fidelity.table", node["table"], e.what());
+      return std::nullopt;
+    }
+    table = &own;
+  }
+  try {
+    FidelityChoice choice = choose_fidelity(*table, target, pinned_mechanics(in, root["mechanics"], *table));
+    apply_fidelity_row(in, root, choice.chosen);
+    return choice;
+  } catch (const FidelityRefused& e) {
+    const char* key = target.contraction_error ? "contraction_error" : "displacement_error";
+    in.fail(std::string("fidelity.") + key, node[key], e.what());
+    return std::nullopt;
+  }
+}
+
+void emit_fidelity(YAML::Emitter& out, const RunConfig& c) {
+  const FidelityTarget& t = c.fidelity->target;
+  out << YAML::Key << "fidelity" << YAML::Value << YAML::BeginMap;
+  if (t.contraction_error) out << YAML::Key << "contraction_error" << YAML::Value << format_double(*t.contraction_error);
+  if (t.displacement_error) out << YAML::Key << "displacement_error" << YAML::Value << format_double(*t.displacement_error);
+  if (!c.fidelity_table_file.empty()) out << YAML::Key << "table" << YAML::Value << YAML::DoubleQuoted << c.fidelity_table_file;
+  out << YAML::EndMap;
+}
+
 // --- resource limits (protocol/resource_limits.hpp) ---------------------------------------------
 
 std::string count_text(double n) {
@@ -1162,6 +1263,7 @@ std::string emit(const RunConfig& c, bool full) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   emit_run_and_domain(out, c, full);
+  if (full && c.fidelity) emit_fidelity(out, c);
   out << YAML::Key << "density_scale" << YAML::Value;
   emit_message(out, c.density_scale, "density_scale");
   out << YAML::Key << "coupling" << YAML::Value;
@@ -1236,7 +1338,8 @@ RunConfig load_config(const std::string& path, const LoadOptions& options) {
   c.mechanics = protocol::default_mechanics_config();
   c.run.output_dir = "runs/" + fs::path(path).stem().string();
   c.coupling = protocol::with_defaults<v1::CouplingSettings>();
-  if (in.check_keys(root, "", {"run", "domain", "probes", "density_scale", "coupling", "growth", "mechanics"})) {
+  if (in.check_keys(root, "", {"run", "domain", "probes", "density_scale", "coupling", "growth", "mechanics", "fidelity"})) {
+    c.fidelity = read_fidelity(in, root, path, c.fidelity_table_file);
     read_run(in, root["run"], c.run);
     read_domain(in, root["domain"], c.domain, path);
     read_probes(in, root["probes"], c.probes);

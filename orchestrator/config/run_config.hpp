@@ -11,12 +11,14 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "geometry/hex_mesh.hpp"
 #include "geometry/probes.hpp"
+#include "orchestrator/fidelity/fidelity_choice.hpp"
 #include "protocol/envelope.hpp"
 #include "protocol/transport.hpp"
 
@@ -92,6 +94,10 @@ struct RunConfig {
   v1::MechanicsConfig mechanics;
   LaunchConfig growth_launch;
   LaunchConfig mechanics_launch;
+  // fidelity: the target and the table row it chose, already written into `mechanics` (the
+  // choice is made again from the resolved config, which then pins the row's own values).
+  std::optional<FidelityChoice> fidelity;
+  std::string fidelity_table_file;  // absolute; empty = the shipped table
 };
 
 struct LoadOptions {

@@ -45,6 +45,22 @@ nlohmann::json provenance() {
   return {{"build", protocol::build_id()}, {"host", host.data()}, {"finished_utc", when.data()}};
 }
 
+// What a fidelity target chose and the error its table predicts for it.
+nlohmann::json fidelity_record(const FidelityChoice& f) {
+  nlohmann::json target = nlohmann::json::object();
+  if (f.target.contraction_error) target["contraction_error"] = *f.target.contraction_error;
+  if (f.target.displacement_error) target["displacement_error"] = *f.target.displacement_error;
+  std::vector<std::string> settings;
+  for (const auto& [path, value] : f.chosen.settings) settings.push_back("mechanics." + path + "=" + value);
+  return {{"target", target},
+          {"chosen", f.chosen.name},
+          {"settings", settings},
+          {"predicted_error", {{"contraction_error", f.chosen.error.contraction}, {"displacement_error", f.chosen.error.displacement}}},
+          {"predicted_seconds_per_solve", f.chosen.seconds_per_solve},
+          {"table", {{"origin", f.table_origin}, {"scene", f.table_scene}, {"date", f.table_date}, {"solves", f.table_solves}}},
+          {"meaning", "errors are maxima over every solve of the table's recorded run, path by path against its most accurate setting (floor included): the mechanics' numerics, not the mesh's discretisation"}};
+}
+
 // The units of this file and of stats.csv, so that neither needs the docs to be read.
 nlohmann::json units() {
   return {{"time", "d (days since seeding)"},
@@ -127,6 +143,7 @@ nlohmann::json RunRecordObserver::summary(const RunOutcome& outcome) const {
       {"services", services_},
       {"units", units()},
   });
+  if (config_.fidelity) s["fidelity"] = fidelity_record(*config_.fidelity);
   s.update(provenance());
   return s;
 }

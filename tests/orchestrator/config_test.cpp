@@ -572,6 +572,112 @@ TEST_F(ConfigTest, ReferenceCodeProfileSwitchesTheReleasedCodesRulesAndNothingEl
   EXPECT_EQ(code.density_scale.SerializeAsString(), lac.density_scale.SerializeAsString());
 }
 
+
+// --- fidelity: {contraction_error: E} (orchestrator/fidelity/) ---------------------------------
+
+// A table of three rows the tests control (the shipped one is a measurement and changes with it).
+const char* kFidelityTable = R"({"format": "angiocosim fidelity table 1",
+  "measured_on": {"scene": "TEST", "date": "2026-12-22", "solves": 3},
+  "floor": {"contraction_error": 1e-6, "displacement_error": 1e-5},
+  "rows": [
+    {"name": "reference", "settings": ["fibres.quadrature_points=2560", "solver.residual_tolerance=1e-10"],
+     "seconds_per_solve": 1.2, "contraction_error": 1e-6, "displacement_error": 1e-5},
+    {"name": "default", "settings": ["fibres.quadrature_points=640", "solver.residual_tolerance=1e-8"],
+     "seconds_per_solve": 0.5, "contraction_error": 3e-5, "displacement_error": 1e-3},
+    {"name": "cheap", "settings": ["backend=small_strain", "fibres.quadrature_points=80", "solver.residual_tolerance=1e-6"],
+     "seconds_per_solve": 0.4, "contraction_error": 6e-4, "displacement_error": 3e-2}]})";
+
+class FidelityConfigTest : public ConfigTest {
+ protected:
+  void SetUp() override {
+    ConfigTest::SetUp();
+    std::ofstream(dir_ / "table.json") << kFidelityTable;
+  }
+};
+
+TEST_F(FidelityConfigTest, TheChosenRowIsWrittenIntoMechanicsAndMadeAgainFromTheResolvedConfig) {
+  const RunConfig c = load("fidelity: {contraction_error: 1e-3, table: table.json}\n");
+  ASSERT_TRUE(c.fidelity);
+  EXPECT_EQ(c.fidelity->chosen.name, "cheap");
+  EXPECT_EQ(c.mechanics.backend(), "small_strain");
+  EXPECT_EQ(c.mechanics.fibres().quadrature_points(), 80u);
+  EXPECT_DOUBLE_EQ(c.mechanics.solver().residual_tolerance(), 1e-6);
+  EXPECT_EQ(c.fidelity_table_file, (dir_ / "table.json").string());
+  // The resolved config pins every value, the chosen row's too: the same choice, the same text.
+  const std::string resolved = resolved_yaml(c);
+  const RunConfig again = load(resolved);
+  ASSERT_TRUE(again.fidelity);
+  EXPECT_EQ(again.fidelity->chosen.name, "cheap");
+  EXPECT_EQ(resolved_yaml(again), resolved);
+  EXPECT_EQ(make_run_id(again), make_run_id(c));
+  // The run id is the physics: the same values written by hand are the same run.
+  EXPECT_EQ(make_run_id(load("mechanics: {backend: small_strain, fibres: {quadrature_points: 80}, solver: {residual_tolerance: 1e-6}}\n")),
+            make_run_id(c));
+}
+
+TEST_F(FidelityConfigTest, WhatTheSceneWritesStandsAndTheRowThatWouldChangeItIsPassedOver) {
+  const RunConfig c = load("fidelity: {contraction_error: 1e-3, table: table.json}\nmechanics:\n  backend: finite_strain\n");
+  ASSERT_TRUE(c.fidelity);
+  EXPECT_EQ(c.fidelity->chosen.name, "default");
+  EXPECT_EQ(c.mechanics.backend(), "finite_strain");
+  ASSERT_EQ(c.fidelity->passed_over.size(), 1u);
+  EXPECT_NE(c.fidelity->passed_over[0].find(path() + ":3:12: mechanics.backend"), std::string::npos) << c.fidelity->passed_over[0];
+  // A --set pins a key as the file does.
+  EXPECT_EQ(load("fidelity: {contraction_error: 1e-3, table: table.json}\n", {"mechanics.fibres.quadrature_points=640"})
+                .fidelity->chosen.name,
+            "default");
+}
+
+TEST_F(FidelityConfigTest, AStrictTargetIsRefusedAtItsKeyAndNothingStarts) {
+  const auto p = problems("fidelity:\n  contraction_error: 1e-9\n  table: table.json\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(path() + ":2:22: fidelity.contraction_error: no setting of " + (dir_ / "table.json").string()),
+            std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("the most accurate, 'reference', is known only to max |Δε| 1e-06"), std::string::npos) << p[0];
+}
+
+TEST_F(FidelityConfigTest, ABadSectionOrTableIsReportedWhereItIsWritten) {
+  auto p = problems("fidelity: {contraction_error: -1}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(":1:31: fidelity.contraction_error: must be > 0"), std::string::npos) << p[0];
+  p = problems("fidelity: {table: table.json}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("fidelity: needs contraction_error"), std::string::npos) << p[0];
+  p = problems("fidelity: {contraction_error: 1e-3, precision: 2}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("fidelity.precision: unknown key"), std::string::npos) << p[0];
+  p = problems("fidelity: {contraction_error: 1e-3, table: missing.json}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("fidelity.table: " + (dir_ / "missing.json").string() + ": cannot be read"), std::string::npos) << p[0];
+  std::ofstream(dir_ / "bad.json") << R"({"format": "angiocosim fidelity table 1", "measured_on": {"scene": "X"}, "rows": []})";
+  p = problems("fidelity: {contraction_error: 1e-3, table: bad.json}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("floor.contraction_error: missing or not a number"), std::string::npos) << p[0];
+}
+
+TEST_F(FidelityConfigTest, ARowValueThisBuildRefusesIsReportedAsTheRowsNotTheFiles) {
+  std::ofstream(dir_ / "odd.json") << R"({"format": "angiocosim fidelity table 1", "measured_on": {"scene": "X"},
+    "floor": {"contraction_error": 0, "displacement_error": 0},
+    "rows": [{"name": "odd", "settings": ["fibres.quadrature_points=7"], "seconds_per_solve": 0.1,
+              "contraction_error": 0, "displacement_error": 0}]})";
+  const auto p = problems("fidelity: {contraction_error: 1e-3, table: odd.json}\n");
+  ASSERT_FALSE(p.empty());
+  EXPECT_NE(p[0].find("fidelity 'odd':mechanics.fibres.quadrature_points"), std::string::npos) << p[0];
+}
+
+TEST_F(FidelityConfigTest, WithoutATableTheShippedOneIsUsedAndItsCheapestRowMeetsALooseTarget) {
+  const FidelityTable& shipped = shipped_fidelity_table();
+  const FidelityRow* cheapest = &shipped.rows.front();
+  for (const auto& r : shipped.rows)
+    if (r.seconds_per_solve < cheapest->seconds_per_solve) cheapest = &r;
+  const RunConfig c = load("fidelity: {contraction_error: 1}\n");  // every row meets ε within 1
+  ASSERT_TRUE(c.fidelity);
+  EXPECT_EQ(c.fidelity->chosen.name, cheapest->name);
+  EXPECT_EQ(c.fidelity->table_origin, "the shipped fidelity table");
+  EXPECT_TRUE(c.fidelity_table_file.empty());
+  EXPECT_EQ(resolved_yaml(c).find("table:"), std::string::npos);
+}
+
 }  // namespace
 
 // docs/parameters.md is generated (angio-run --list-parameters > docs/parameters.md); a change to

@@ -29,6 +29,11 @@ def write(study, case, seed, eyy, ezz, align=ALIGN, mech=10.0, status="completed
                    "wall_time_s": {"mechanics_compute": mech, "total": mech + 5}}, f)
 
 
+def d_eyy_cell(table, case):
+    """The Δε_yy cell of a case's row of the Markdown table."""
+    return table.split(f"| {case} |")[1].split("\n")[0].split("|")[4]
+
+
 def run_tool(study, *extra):
     out = os.path.join(study, "report.json")
     done = subprocess.run([sys.executable, ARGS["tool"], study, "--json", out, *extra], capture_output=True, text=True)
@@ -71,14 +76,30 @@ class ModelError(unittest.TestCase):
         self.assertAlmostEqual(d["mean"] / d["se"], test.statistic, places=9)
         self.assertAlmostEqual(d["half95"], scipy.stats.t.ppf(0.975, 4) * d["se"], places=9)
         self.assertLess(test.pvalue, 0.05)
-        self.assertIn("(resolved)", done.stdout.split("| biased |")[1].split("\n")[0])
+        self.assertIn("(resolved)", d_eyy_cell(done.stdout, "biased"))
         noisy = by["noisy"]["d_eyy"]
         self.assertGreater(noisy["ci95"][1], 0)  # the wobble of ±1e-3 around 0: not resolved
         self.assertLess(noisy["ci95"][0], 0)
-        self.assertNotIn("(resolved)", done.stdout.split("| noisy |")[1].split("\n")[0])
+        self.assertNotIn("(resolved)", d_eyy_cell(done.stdout, "noisy"))
         self.assertIn(by["tilted"]["alignment_bin"], (0, 8))  # the two bins that moved, by ±(0.01 + w)
         self.assertGreater(by["tilted"]["alignment_t"], 10)
         self.assertAlmostEqual(by["biased"]["mechanics_s"], 20.0)
+        # total = mechanics + 5 in every run, and each case's mechanics time is the same for every seed
+        self.assertAlmostEqual(by["biased"]["d_total_s"]["mean"], by["biased"]["mechanics_s"] - by["reference"]["mechanics_s"])
+        self.assertAlmostEqual(by["biased"]["d_total_s"]["half95"], 0.0)
+
+    def test_other_strains(self):
+        self.build()
+        done, rows = run_tool(self.study, "--strains", "exx,ezz")
+        self.assertEqual(done.returncode, 0, done.stderr)
+        _, default_rows = run_tool(self.study)
+        by, default_by = {r["name"]: r for r in rows}, {r["name"]: r for r in default_rows}
+        self.assertEqual(by["biased"]["d_exx"]["mean"], 0.0)  # exx is 0 in every summary
+        self.assertEqual(by["biased"]["d_ezz"], default_by["biased"]["d_ezz"])
+        self.assertNotIn("d_eyy", by["biased"])
+        self.assertIn("| ε_xx | Δε_xx |", done.stdout)
+        done, _ = run_tool(self.study, "--strains", "exx")
+        self.assertEqual(done.returncode, 2)
 
     def summaries(self, case):
         out = []

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """tools/speed_accuracy.py on configs/small.yaml's run, against known answers: the reference
 replayed against its own recording has zero error, a coarser fibre rule a positive one, the
-table and the chart are written, and the front holds the reference.
+table and the chart are written, and the front holds the reference. The fidelity table it writes
+adds the floor (the reference against a finer setting) to every error, bounds the box's
+contraction error by the displacement error it comes from, and is what angio-run chooses from.
 
   speed_accuracy_test.py angio_run=BUILD/bin/angio-run configs=configs tool=tools/speed_accuracy.py"""
 import json
@@ -26,10 +28,12 @@ class SpeedAccuracy(unittest.TestCase):
         with open(cases, "w") as f:
             f.write("reference: [backend_properties.threads=1, fibres.quadrature_points=320]\n"
                     "cases:\n  - {name: same, set: [fibres.quadrature_points=320]}\n"
-                    "  - {name: rule 80/x, set: [fibres.quadrature_points=80]}\n")
-        out = {k: os.path.join(work, "sa." + k) for k in ("md", "png", "json")}
+                    "  - {name: rule 80/x, set: [fibres.quadrature_points=80]}\n"
+                    "finer: [fibres.quadrature_points=640]\n")
+        out = {k: os.path.join(work, "sa." + k) for k in ("md", "png", "json", "table")}
         subprocess.run([sys.executable, ARGS["tool"], run, "--cases", cases, "--markdown", out["md"], "--png", out["png"],
-                        "--json", out["json"], "--bin", os.path.dirname(ARGS["angio_run"])], check=True, capture_output=True)
+                        "--json", out["json"], "--fidelity-table", out["table"], "--scene", "SMALL",
+                        "--bin", os.path.dirname(ARGS["angio_run"])], check=True, capture_output=True)
         with open(out["json"]) as f:
             result = json.load(f)
         rows = {r["name"]: r for r in result["rows"]}
@@ -40,6 +44,49 @@ class SpeedAccuracy(unittest.TestCase):
         with open(out["md"]) as f:
             self.assertIn("| rule 80/x |", f.read())
         self.assertGreater(os.path.getsize(out["png"]), 10000)
+        self.check_fidelity_table(out["table"], rows, result)
+
+    def check_fidelity_table(self, path, measured, result):
+        with open(path) as f:
+            table = json.load(f)
+        rows = {r["name"]: r for r in table["rows"]}
+        floor = table["floor"]
+        self.assertEqual(floor["contraction_error"], result["finer"]["contraction_error"])
+        self.assertGreater(floor["contraction_error"], 0)  # 320 against 640 points differ
+        self.assertEqual(rows["same"]["settings"], ["fibres.quadrature_points=320"])  # the thread count is not a setting
+        self.assertAlmostEqual(rows["same"]["contraction_error"], floor["contraction_error"], delta=1e-3 * floor["contraction_error"])
+        rough = measured["rule 80/x"]
+        self.assertGreater(rough["contraction_error"], 0)
+        # A box strain is a difference of two nodes' u over the box's length: its error is at most 2 max |Δu| / L.
+        shortest = 1500.0  # configs/small.yaml's smallest box edge, µm
+        self.assertLessEqual(rough["contraction_error"], 2 * rough["max_abs"] / shortest)
+        self.assertAlmostEqual(rows["rule 80/x"]["contraction_error"], rough["contraction_error"] + floor["contraction_error"],
+                               delta=2e-3 * rows["rule 80/x"]["contraction_error"])
+        # angio-run chooses from it: a target between the two errors leaves the 320-point rows (the reference and
+        # its copy, whichever measured cheaper), one below the floor is refused.
+        between = (rows["same"]["contraction_error"] + rows["rule 80/x"]["contraction_error"]) / 2
+        base = os.path.join(ARGS["configs"], "small.yaml")
+        for target, expected in ((between / 1e6, None), (between, "mechanics.fibres.quadrature_points=320")):
+            r = subprocess.run([ARGS["angio_run"], base, "--dry-run", "--set", f"fidelity.contraction_error={target!r}",
+                                "--set", f"fidelity.table={path}"], capture_output=True, text=True)
+            if expected is None:
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertIn("fidelity.contraction_error: no setting of", r.stderr)
+            else:
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertIn(expected, r.stderr)
+                self.assertNotIn("chose 'rule 80/x'", r.stderr)
+        # A run records what it chose and the error predicted for it.
+        run = os.path.join(os.path.dirname(path), "chosen")
+        subprocess.run([ARGS["angio_run"], base, "-q", "--set", f"run.output_dir={run}", "--set",
+                        f"fidelity.contraction_error={between!r}", "--set", f"fidelity.table={path}"], check=True)
+        with open(os.path.join(run, "summary.json")) as f:
+            record = json.load(f)["fidelity"]
+        self.assertIn(record["chosen"], ("reference", "same"))
+        self.assertEqual(record["settings"], ["mechanics.fibres.quadrature_points=320"])
+        self.assertEqual(record["predicted_error"]["contraction_error"], rows[record["chosen"]]["contraction_error"])
+        self.assertEqual(record["target"], {"contraction_error": between})
+        self.assertEqual(record["table"]["scene"], "SMALL")
 
 
 if __name__ == "__main__":
