@@ -13,6 +13,7 @@ add_library(angio_mechanics
   fe/reference_element.cpp
   fe/dirichlet.cpp
   fe/finite_strain_assembly.cpp
+  fe/element_tangent_kernel.cpp
   fe/linearised_active_stress.cpp
   fe/nodal_fields.cpp
   solver/reduced_tangent.cpp
@@ -23,6 +24,9 @@ add_library(angio_mechanics
   backend/small_strain_backend.cpp
   backend/no_mechanics_backend.cpp
   backend/mechanics_backend.cpp)
+# The element tangent's clones (AVX-512, AVX2, SSE2) sum each entry in one order only if no clone
+# fuses multiply-adds: bit-identical tangents on every x86-64 machine (element_tangent_kernel.hpp).
+set_source_files_properties(fe/element_tangent_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_include_directories(angio_mechanics PUBLIC ${PROJECT_SOURCE_DIR})
 # angio::active_stress for S(t) (active_stress_ramp), the field's one time ramp.
 target_link_libraries(angio_mechanics PUBLIC angio::geometry angio::model angio::active_stress Eigen3::Eigen

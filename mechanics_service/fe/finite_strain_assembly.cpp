@@ -6,11 +6,22 @@
 #include <limits>
 #include <stdexcept>
 
+#include "mechanics_service/fe/element_tangent_kernel.hpp"
 #include "mechanics_service/materials/first_piola.hpp"
 
 namespace angio::mechanics {
 
 namespace {
+
+// The [a][i][k][b] sum of add_point_tangent as the element's 24×24 K_(ai)(bk).
+ElementMatrix element_matrix(const ElementTangentSum& k) {
+  ElementMatrix m;
+  for (int a = 0; a < 8; ++a)
+    for (int i = 0; i < 3; ++i)
+      for (int kk = 0; kk < 3; ++kk)
+        for (int b = 0; b < 8; ++b) m(3 * a + i, 3 * b + kk) = k[tangent_sum_index(a, i, kk, b)];
+  return m;
+}
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -123,7 +134,7 @@ AssemblyEvaluation FiniteStrainAssembly::evaluate(const std::vector<double>& u, 
     const auto ue = element_displacement(u, e);
     const ReferenceElement& ref = reference_[e];
     ElementVector r = ElementVector::Zero(), m = ElementVector::Zero();
-    ElementMatrix k = ElementMatrix::Zero();
+    ElementTangentSum k{};
     double jmin = std::numeric_limits<double>::infinity();
     for (int q = 0; q < kGaussPoints; ++q) {
       const auto& g = ref.gradient[q];
@@ -155,29 +166,12 @@ AssemblyEvaluation FiniteStrainAssembly::evaluate(const std::vector<double>& u, 
           r(3 * a + i) += ra(a, i);
           m(3 * a + i) += ma(a, i);
         }
-      if (!with_tangent) continue;
-      // K_(ai)(bk) = Σ_JL G_aJ A_(iJ)(kL) G_bL w + Σ_J G_aJ D_(iJ)k N_b w
-      for (int a = 0; a < 8; ++a) {
-        Eigen::Matrix<double, 3, 9> t;  // t(i, 3k+L) = Σ_J G_aJ A(3i+J, 3k+L)
-        Eigen::Matrix3d d;              // d(i, k) = Σ_J G_aJ D(3i+J, k)
-        for (int i = 0; i < 3; ++i) {
-          t.row(i) = g(a, 0) * p.tangent.row(3 * i) + g(a, 1) * p.tangent.row(3 * i + 1) +
-                     g(a, 2) * p.tangent.row(3 * i + 2);
-          d.row(i) = g(a, 0) * p.position_tangent.row(3 * i) + g(a, 1) * p.position_tangent.row(3 * i + 1) +
-                     g(a, 2) * p.position_tangent.row(3 * i + 2);
-        }
-        for (int b = 0; b < 8; ++b) {
-          for (int i = 0; i < 3; ++i)
-            for (int kk = 0; kk < 3; ++kk)
-              k(3 * a + i, 3 * b + kk) += w * (t(i, 3 * kk) * g(b, 0) + t(i, 3 * kk + 1) * g(b, 1) +
-                                               t(i, 3 * kk + 2) * g(b, 2) + d(i, kk) * ref.shape[q](b));
-        }
-      }
+      if (with_tangent) add_point_tangent(g, ref.shape[q], p.tangent, p.position_tangent, w, k);
     }
     re[e] = r;
     me[e] = m;
     min_j[e] = jmin;
-    if (with_tangent) ke_[e] = k;
+    if (with_tangent) ke_[e] = element_matrix(k);
   }
   out.residual = Eigen::VectorXd::Zero(3 * mesh_.node_count());
   out.magnitude = Eigen::VectorXd::Zero(3 * mesh_.node_count());
