@@ -922,6 +922,25 @@ void apply_fidelity_row(Reader& in, YAML::Node& root, const FidelityRow& row) {
   }
 }
 
+// fidelity.table: a table file of the user's, relative to the config; false after a problem.
+bool read_fidelity_table(Reader& in, const YAML::Node& node, const std::string& config_path, std::string& table_file,
+                         FidelityTable& table) {
+  const auto file = in.text(node, "fidelity.table");
+  if (!file) return false;
+  table_file = fs::absolute(fs::path(config_path).parent_path() / *file).lexically_normal().string();
+  std::ifstream f(table_file);
+  std::stringstream text;
+  text << f.rdbuf();
+  try {
+    if (!f) throw std::invalid_argument(table_file + ": cannot be read");
+    table = parse_fidelity_table(text.str(), table_file);
+    return true;
+  } catch (const std::invalid_argument& e) {
+    in.fail("fidelity.table", node, e.what());
+    return false;
+  }
+}
+
 // fidelity: {contraction_error: E, displacement_error: E, table: FILE}: the cheapest setting of
 // the table that meets the target (orchestrator/fidelity/fidelity_choice.hpp), put into the tree
 // before the mechanics section is read, so that it is validated like anything written.
@@ -939,19 +958,7 @@ std::optional<FidelityChoice> read_fidelity(Reader& in, YAML::Node& root, const 
   const FidelityTable* table = &shipped_fidelity_table();
   FidelityTable own;
   if (present(node["table"])) {
-    const auto file = in.text(node["table"], "fidelity.table");
-    if (!file) return std::nullopt;
-    table_file = fs::absolute(fs::path(config_path).parent_path() / *file).lexically_normal().string();
-    std::ifstream f(table_file);
-    std::stringstream text;
-    text << f.rdbuf();
-    try {
-      if (!f) throw std::invalid_argument(table_file + ": cannot be read");
-      own = parse_fidelity_table(text.str(), table_file);
-    } catch (const std::invalid_argument& e) {
-      in.fail("fidelity.table", node["table"], e.what());
-      return std::nullopt;
-    }
+    if (!read_fidelity_table(in, node["table"], config_path, table_file, own)) return std::nullopt;
     table = &own;
   }
   try {
