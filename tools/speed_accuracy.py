@@ -46,8 +46,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_BIN = os.path.join(HERE, "..", "build", "bin")
 
 
-def replay(bin_dir, trace, settings, workdir, name, record=None):
-    """One replay against a fresh angio-mechanics; its JSON result."""
+def replay(bin_dir, trace, settings, workdir, name, record=None, mesh=None):
+    """One replay against a fresh angio-mechanics (on the box with divisions `mesh`, if given);
+    its JSON result."""
     stem = "".join(c if c.isalnum() else "_" for c in name)  # a case name may hold "/" or spaces
     sock = os.path.join(workdir, stem + ".sock")
     log = open(os.path.join(workdir, stem + ".log"), "w")
@@ -63,6 +64,8 @@ def replay(bin_dir, trace, settings, workdir, name, record=None):
             cmd += ["--set", s]
         if record:
             cmd += ["--record", record]
+        if mesh:
+            cmd += ["--remesh", ",".join(str(int(d)) for d in mesh)]
         out = subprocess.run(cmd, capture_output=True, text=True)
         if out.returncode not in (0, 1):  # 1: differs (a case's error), anything else: no answer
             raise RuntimeError(f"{name}: angio-trace replay exit {out.returncode}: {out.stdout[-400:]} {out.stderr[-400:]}")
@@ -82,24 +85,34 @@ def trace_module(bin_dir):
     return trace
 
 
-def displacements(bin_dir, trace_path):
-    """u of every mechanics reply of a trace, in order (one list of 3 per node each)."""
-    with trace_module(bin_dir).open(trace_path) as t:
-        return [list(e.mechanics_reply.kinematics.displacement) for e in (r.envelope() for r in t.records())
-                if e.HasField("mechanics_reply")]
+class Recording:
+    """A trace's mechanics replies on its own mesh: u of every solve (3 per node), the node
+    positions (of the mechanics Init, which a --remesh replay records rewritten) and the box
+    strains."""
+
+    def __init__(self, bin_dir, path):
+        with trace_module(bin_dir).open(path) as t:
+            envelopes = [r.envelope() for r in t.records()]
+        mesh = next(e.init.mesh for e in envelopes if e.HasField("init") and e.init.HasField("mechanics"))
+        xyz = mesh.node_coordinates
+        self.nodes = [tuple(xyz[3 * i:3 * i + 3]) for i in range(len(xyz) // 3)]
+        self.u = [list(e.mechanics_reply.kinematics.displacement) for e in envelopes if e.HasField("mechanics_reply")]
+        self.strains = BoxStrains(self.nodes)
+
+    def shared_nodes(self, other):
+        """(own index, other's index) of the nodes both meshes have (all of them on one mesh;
+        the coarser mesh's nodes under a nested refinement)."""
+        key = lambda x: tuple(round(c, 6) for c in x)  # noqa: E731  the same point up to roundoff of the box's spacing
+        theirs = {key(x): i for i, x in enumerate(other.nodes)}
+        return [(i, theirs[key(x)]) for i, x in enumerate(self.nodes) if key(x) in theirs]
 
 
 class BoxStrains:
     """The box's ε_xx, ε_yy, ε_zz of model.md §1 as geometry/probes.cpp takes them: the contraction
     from the corner where the symmetry planes meet (the coordinates' maxima) to the node with that
-    axis at its minimum. The mesh is the run's mechanics Init's; the two nodes must exist."""
+    axis at its minimum. Both nodes must exist."""
 
-    def __init__(self, bin_dir, run_trace):
-        with trace_module(bin_dir).open(run_trace) as t:
-            mesh = next(e.init.mesh for e in (r.envelope() for r in t.records())
-                        if e.HasField("init") and e.init.HasField("mechanics"))
-        xyz = mesh.node_coordinates
-        nodes = [tuple(xyz[3 * i:3 * i + 3]) for i in range(len(xyz) // 3)]
+    def __init__(self, nodes):
         lo = [min(n[a] for n in nodes) for a in range(3)]
         hi = [max(n[a] for n in nodes) for a in range(3)]
         size = max(h - l for h, l in zip(hi, lo))
@@ -117,13 +130,15 @@ class BoxStrains:
         return [(u[3 * self.ends[a] + a] - u[3 * self.corner + a]) / self.lengths[a] for a in range(3)]
 
 
-def compare(case_u, ref_u, strains):
-    """(max |Δu| over every solve and node, max |Δε| over every solve and box axis)."""
-    if len(case_u) != len(ref_u):
-        raise RuntimeError(f"{len(case_u)} solves against the reference's {len(ref_u)}")
-    du = max(max(abs(a - b) for a, b in zip(c, r)) for c, r in zip(case_u, ref_u))
-    de = max(max(abs(a - b) for a, b in zip(strains(c), strains(r))) for c, r in zip(case_u, ref_u))
-    return du, de
+def compare(case, ref):
+    """(max |Δu| over every solve and shared node, max |Δε| over every solve and box axis, the
+    number of shared nodes): each recording's strains on its own mesh."""
+    if len(case.u) != len(ref.u):
+        raise RuntimeError(f"{len(case.u)} solves against the reference's {len(ref.u)}")
+    shared = case.shared_nodes(ref)
+    du = max(max(abs(c[3 * i + k] - r[3 * j + k]) for i, j in shared for k in range(3)) for c, r in zip(case.u, ref.u))
+    de = max(max(abs(a - b) for a, b in zip(case.strains(c), ref.strains(r))) for c, r in zip(case.u, ref.u))
+    return du, de, len(shared)
 
 
 def plot(rows, png, title):
@@ -166,19 +181,30 @@ def replot(args):
     return saved["rows"], saved.get("finer"), saved["solves"], saved["max_u_ref"], saved["reference"]
 
 
+def setting_text(r):
+    text = " ".join(r["set"]) or "—"
+    return text + (f" on {'×'.join(str(d) for d in r['mesh'])}" if r.get("mesh") else "")
+
+
 def markdown(rows, reference, run, solves, floor):
     front = set(pareto([(r["seconds_per_solve"], r["error"]) for r in rows]))
+    meshes = any(r.get("mesh") for r in rows)
     lines = [f"<!-- made by tools/speed_accuracy.py {run} -->", "",
-             f"Reference: `{' '.join(reference)}`; {solves} solves replayed per setting.", ""]
+             f"Reference: `{' '.join(reference)}`{' on ' + '×'.join(str(d) for d in rows[0]['mesh']) if rows[0].get('mesh') else ''}; "
+             f"{solves} solves replayed per setting.", ""]
     if floor:
         lines += [f"The reference against the finer `{' '.join(floor['set'])}`: max |Δu| / max |u_ref| "
                   f"{floor['error']:.2e}, max |Δε| {floor['contraction_error']:.2e} (the fidelity table's floor).", ""]
+    if meshes:
+        lines += ["On another mesh, u is compared at the nodes both meshes share (their number is given); the box "
+                  "strains each on its own mesh.", ""]
     lines += ["| setting | on top of the reference | compute s per solve | max \\|Δu\\| / max \\|u_ref\\| | max \\|Δu\\| (µm) "
-              "| max \\|Δε\\| (box) | on the front |",
-              "|---|---|---|---|---|---|---|"]
+              "| max \\|Δε\\| (box) |" + (" nodes compared |" if meshes else "") + " on the front |",
+              "|---|---|---|---|---|---|" + ("---|" if meshes else "") + "---|"]
     for i, r in enumerate(rows):
-        lines.append(f"| {r['name']} | `{' '.join(r['set']) or '—'}` | {r['seconds_per_solve']:.3f} | {r['error']:.2e} | "
-                     f"{r['max_abs']:.3g} | {r['contraction_error']:.2e} | {'yes' if i in front else ''} |")
+        nodes = f" {r.get('shared_nodes', '—')} |" if meshes else ""
+        lines.append(f"| {r['name']} | `{setting_text(r)}` | {r['seconds_per_solve']:.3f} | {r['error']:.2e} | "
+                     f"{r['max_abs']:.3g} | {r['contraction_error']:.2e} |{nodes} {'yes' if i in front else ''} |")
     return "\n".join(lines) + "\n"
 
 
@@ -203,7 +229,10 @@ def round_up(x, digits=3):
 
 def fidelity_table(rows, spec, floor, scene, run, solves, scale):
     """What a scene's `fidelity:` chooses from (orchestrator/fidelity/): every case as a whole
-    mechanics setting with its cost and its errors bounded against the finer setting."""
+    mechanics setting with its cost and its errors bounded against the finer setting. The mesh is
+    not a fidelity knob: a study of meshes makes no table."""
+    if any(r.get("mesh") for r in rows):
+        raise SystemExit("speed_accuracy: --fidelity-table: the cases change the mesh, which a fidelity table cannot hold")
     extra_u = floor["error"] if floor else 0.0
     extra_e = floor["contraction_error"] if floor else 0.0
     return {
@@ -221,30 +250,37 @@ def fidelity_table(rows, spec, floor, scene, run, solves, scale):
 
 
 def measure(args, spec, work):
-    """The reference's recording, then every case (and the finer setting) against it."""
+    """The reference's recording, then every case (and the finer setting) against it. With
+    `reference_mesh` (the mesh is the knob) the reference and every case replay the run's own
+    requests, each on its `mesh` (default: the run's), with the reference's settings under the
+    case's; otherwise each case replays the reference's recording with its settings on top."""
     run_trace = os.path.join(args.run, "trace.pb")
-    strains = BoxStrains(args.bin, run_trace)
     ref_trace = os.path.join(work, "reference.pb")
-    ref = replay(args.bin, run_trace, spec["reference"], work, "reference", record=ref_trace)
+    ref_mesh = spec.get("reference_mesh")
+    ref = replay(args.bin, run_trace, spec["reference"], work, "reference", record=ref_trace, mesh=ref_mesh)
     solves = ref["requests"] - 1
-    ref_u = displacements(args.bin, ref_trace)
-    scale = max(max(abs(v) for v in u) for u in ref_u)
+    reference = Recording(args.bin, ref_trace)
+    scale = max(max(abs(v) for v in u) for u in reference.u)
     rows = [{"name": "reference", "set": [], "seconds_per_solve": ref["compute_seconds"] / solves, "error": 0.0,
-             "max_abs": 0.0, "contraction_error": 0.0}]
+             "max_abs": 0.0, "contraction_error": 0.0, "mesh": ref_mesh}]
     print(f"reference: {rows[0]['seconds_per_solve']:.3f} s/solve, max |u| {scale:.4g} µm", flush=True)
 
-    def against_reference(name, settings):
+    def against_reference(name, settings, mesh=None):
         case_trace = os.path.join(work, f"case{len(rows)}.pb")
-        r = replay(args.bin, ref_trace, settings, work, name, record=case_trace)
-        du, de = compare(displacements(args.bin, case_trace), ref_u, strains)
+        if ref_mesh or mesh:
+            r = replay(args.bin, run_trace, list(spec["reference"]) + list(settings), work, name, record=case_trace, mesh=mesh)
+        else:
+            r = replay(args.bin, ref_trace, settings, work, name, record=case_trace)
+        du, de, shared = compare(Recording(args.bin, case_trace), reference)
         row = {"name": name, "set": settings, "seconds_per_solve": r["compute_seconds"] / solves,
-               "error": du / scale, "max_abs": du, "contraction_error": de}
-        print(f"{name}: {row['seconds_per_solve']:.3f} s/solve, error {row['error']:.2e}, Δε {de:.2e}", flush=True)
+               "error": du / scale, "max_abs": du, "contraction_error": de, "mesh": mesh, "shared_nodes": shared}
+        print(f"{name}: {row['seconds_per_solve']:.3f} s/solve, error {row['error']:.2e} over {shared} nodes, Δε {de:.2e}",
+              flush=True)
         return row
 
     for case in spec["cases"]:
-        rows.append(against_reference(case["name"], case["set"]))
-    floor = against_reference("finer", spec["finer"]) if spec.get("finer") else None
+        rows.append(against_reference(case["name"], case.get("set", []), case.get("mesh")))
+    floor = against_reference("finer", spec["finer"], ref_mesh) if spec.get("finer") else None
     return rows, floor, solves, scale
 
 

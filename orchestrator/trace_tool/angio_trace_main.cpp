@@ -11,6 +11,7 @@
 // (what could be read before the damage was still printed, the problem names its byte offset).
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 #include <google/protobuf/text_format.h>
@@ -88,6 +89,7 @@ struct ReplayOptions {
   std::vector<std::string> settings;  // --set: the Init's config changed
   bool json = false;
   std::string record;                 // --record: the live replies as a trace
+  std::vector<int> remesh;            // --remesh NX,NY,NZ: the same box on another mesh
 };
 
 int replay_against(const protocol::Trace& t, const ReplayOptions& r, const trace_tool::Tolerance& tol) {
@@ -102,7 +104,9 @@ int replay_against(const protocol::Trace& t, const ReplayOptions& r, const trace
   protocol::ServiceClient client(ctx, o, t.header.run_id());
   std::unique_ptr<protocol::TraceWriter> record;
   if (!r.record.empty()) record = std::make_unique<protocol::TraceWriter>(r.record, t.header);
-  const auto result = trace_tool::replay(t, channel, client, tol, r.settings, record.get());
+  std::optional<trace_tool::Remesher> remesh;
+  if (!r.remesh.empty()) remesh.emplace(std::array<int, 3>{r.remesh[0], r.remesh[1], r.remesh[2]});
+  const auto result = trace_tool::replay(t, channel, client, tol, r.settings, record.get(), remesh ? &*remesh : nullptr);
   if (record) record->finish(result.failure.empty() ? "replay finished" : "replay failed: " + result.failure);
   if (result.failure.empty()) client.shutdown("replay finished");
   if (r.json) std::cout << trace_tool::replay_json(result) << "\n";
@@ -151,6 +155,11 @@ int main(int argc, char** argv) {
                   "PATH=VALUE: replay under another setting of the service's config (e.g. fibres.quadrature_points=80, "
                   "backend_properties.threads=1); the differences are then that setting's error, path by path");
   rep->add_flag("--json", ro.json, "print the comparison as one JSON object");
+  rep->add_option("--remesh", ro.remesh,
+                  "NX,NY,NZ: replay the mechanics on the same box with these divisions, each solve's phi and rho "
+                  "carried over (exact for a nested refinement); replies are recorded (--record), not compared")
+      ->delimiter(',')
+      ->expected(3);
   rep->add_option("--record", ro.record, "write the requests sent and the live replies as a trace (a reference to replay other settings against)");
   for (auto* c : {diff, rep}) {
     c->add_option("--atol", tol.absolute, "absolute tolerance for numbers")->capture_default_str();

@@ -128,13 +128,15 @@ void set_config_field(google::protobuf::Message& config, const std::string& sett
 
 ReplayResult replay(const protocol::Trace& trace, const std::string& channel, protocol::ServiceClient& client,
                     const Tolerance& tol, const std::vector<std::string>& init_settings,
-                    protocol::TraceWriter* record) {
+                    protocol::TraceWriter* record, Remesher* remesh) {
   ReplayResult result;
+  result.compared = remesh == nullptr;
   const auto& records = trace.records;
   for (std::size_t i = 0; i < records.size(); ++i) {
     if (records[i].channel() != channel || records[i].direction() != v1::REQUEST) continue;
     v1::Envelope request = protocol::record_envelope(records[i]);
     if (result.requests == 0) apply_settings(request, channel, init_settings);
+    if (remesh) remesh->rewrite(request);
     if (request.growth_step().has_kinematics_reference()) {
       try {
         restore_kinematics(trace, i, *request.mutable_growth_step());
@@ -165,7 +167,7 @@ ReplayResult replay(const protocol::Trace& trace, const std::string& channel, pr
       record->write(channel, v1::REQUEST, request, 0, 0, 0);
       record->write(channel, v1::REPLY, reply, 0, 0, 0);
     }
-    if (!recorded_reply) continue;  // the trace ends here (cut off): nothing to compare with
+    if (!recorded_reply || !result.compared) continue;  // cut off, or another mesh: nothing to compare with
     const v1::Envelope expected = protocol::record_envelope(records[j]);
     // A slim trace kept the network as a reference (counts, digest): compare the live one so.
     if (expected.growth_reply().has_network_reference() && reply.has_growth_reply())
@@ -183,12 +185,13 @@ std::string replay_json(const ReplayResult& r) {
   return nlohmann::json{{"requests", r.requests},
                         {"failure", r.failure},
                         {"compute_seconds", r.compute_seconds},
+                        {"compared", r.compared},
                         {"fields", fields}}
       .dump();
 }
 
 void print_replay(const ReplayResult& r, const Tolerance& tol, std::ostream& out) {
-  out << "replayed " << r.requests << " requests\n";
+  out << "replayed " << r.requests << " requests" << (r.compared ? "" : " on another mesh (replies recorded, not compared)") << "\n";
   if (!r.failure.empty()) out << "FAILED: " << r.failure << "\n";
   out << std::left << std::setw(58) << "field" << std::right << std::setw(10) << "values" << std::setw(14)
       << "max |diff|" << std::setw(14) << "max rel" << std::setw(8) << "beyond\n";

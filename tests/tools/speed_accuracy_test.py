@@ -18,12 +18,17 @@ ARGS = {}
 
 
 class SpeedAccuracy(unittest.TestCase):
-    def test_small_run(self):
+    def small_run(self):
+        """A run of configs/small.yaml in a fresh folder: (the folder, the run directory)."""
         work = tempfile.mkdtemp(prefix="angio-sa-test-")
         self.addCleanup(shutil.rmtree, work)
         run = os.path.join(work, "run")
         subprocess.run([ARGS["angio_run"], os.path.join(ARGS["configs"], "small.yaml"), "-q", "--set",
                         f"run.output_dir={run}"], check=True)
+        return work, run
+
+    def test_small_run(self):
+        work, run = self.small_run()
         cases = os.path.join(work, "cases.yaml")
         with open(cases, "w") as f:
             f.write("reference: [backend_properties.threads=1, fibres.quadrature_points=320]\n"
@@ -87,6 +92,36 @@ class SpeedAccuracy(unittest.TestCase):
         self.assertEqual(record["predicted_error"]["contraction_error"], rows[record["chosen"]]["contraction_error"])
         self.assertEqual(record["target"], {"contraction_error": between})
         self.assertEqual(record["table"]["scene"], "SMALL")
+
+
+    def test_mesh_cases(self):
+        """The mesh as the knob: every setting replays the run's requests on its own mesh
+        (angio-trace replay --remesh). The run's own mesh, replayed on itself through the transfer,
+        has zero error against a reference on that mesh; a coarser and a nested finer mesh are
+        compared at the nodes they share, and the tool refuses to make a fidelity table of them."""
+        work, run = self.small_run()
+        cases = os.path.join(work, "cases.yaml")
+        with open(cases, "w") as f:  # configs/small.yaml's mesh is 4×2×2
+            f.write("reference: [backend_properties.threads=1]\nreference_mesh: [8, 4, 4]\ncases:\n"
+                    "  - {name: own, mesh: [4, 2, 2]}\n  - {name: coarse, mesh: [2, 1, 1]}\n"
+                    "  - {name: same as the reference, mesh: [8, 4, 4]}\n")
+        out = os.path.join(work, "mesh.json")
+        bin_dir = os.path.dirname(ARGS["angio_run"])
+        subprocess.run([sys.executable, ARGS["tool"], run, "--cases", cases, "--json", out, "--bin", bin_dir],
+                       check=True, capture_output=True)
+        with open(out) as f:
+            rows = {r["name"]: r for r in json.load(f)["rows"]}
+        self.assertEqual(rows["same as the reference"]["error"], 0.0)  # the transfer and the solve are deterministic
+        self.assertEqual(rows["same as the reference"]["shared_nodes"], 9 * 5 * 5)
+        self.assertEqual(rows["own"]["shared_nodes"], 5 * 3 * 3)  # every node of the nested coarser mesh
+        self.assertEqual(rows["coarse"]["shared_nodes"], 3 * 2 * 2)
+        self.assertGreater(rows["own"]["contraction_error"], 0)
+        self.assertGreater(rows["coarse"]["contraction_error"], 0)
+        refused = subprocess.run([sys.executable, ARGS["tool"], run, "--cases", cases, "--replot", out, "--fidelity-table",
+                                  os.path.join(work, "t.json"), "--scene", "SMALL", "--bin", bin_dir],
+                                 capture_output=True, text=True)
+        self.assertNotEqual(refused.returncode, 0)
+        self.assertIn("the cases change the mesh", refused.stderr)
 
 
 if __name__ == "__main__":
