@@ -8,14 +8,18 @@ difference of its displacements from the reference setting's is its error alone.
 
   1. `angio-trace replay RUN/trace.pb --set <reference> --record REF` against a fresh
      angio-mechanics: the reference setting's replies to the recorded requests (REF, a trace).
-  2. For each case, `angio-trace replay REF --set <case> --json`: the case's replies compared with
-     the reference's, field by field, and the case's compute seconds (the service's own Timing).
+  2. For each case, `angio-trace replay REF --set <case> --record CASE`: the case's replies to the
+     same requests, and its compute seconds (the service's own Timing). The two recordings are
+     then compared here (Recording, compare):
   error = max over all solves and nodes of |u − u_ref| / max |u_ref|; contraction error = max over
   all solves of the largest |ε − ε_ref| of the box's ε_xx, ε_yy, ε_zz (model.md §1, strain units);
   cost = compute seconds per solve (one thread: backend_properties.threads = 1 in the reference
   and so in every case).
   3. With a `finer:` setting in the cases file, the reference itself against it: how well the
      reference is known (the table's error floor).
+  The mesh as the knob (`reference_mesh: [nx, ny, nz]`, a case's `mesh: [...]`): the reference
+  and every case replay RUN's own requests, each on its mesh (`angio-trace replay --remesh`), u is
+  compared at the nodes two meshes share and the box strains each on its own mesh.
 
   --fidelity-table F writes what `fidelity:` in a scene chooses from (docs/speed_accuracy.md,
   "Fidelity per scene"): each case's whole mechanics setting, its cost and both errors, each error
@@ -25,7 +29,8 @@ difference of its displacements from the reference setting's is its error alone.
                           [--fidelity-table F --scene NAME] [--bin BUILD/bin] [--replot JSON]
 RUN is a run directory with a trace.pb (e.g. of `angio-run configs/lac.yaml`). The cases file is
 YAML: `reference: [path=value, ...]`, optional `finer: [path=value, ...]` and `cases: [{name,
-set: [path=value, ...]}]`, each case's (and finer's) settings applied on top of the reference's; default configs/speed_accuracy/lac_mechanics.yaml.
+set: [path=value, ...], mesh: [nx, ny, nz]}]` (set and mesh optional), each case's (and finer's)
+settings applied on top of the reference's; default configs/speed_accuracy/lac_mechanics.yaml.
 Needs the build's angio-mechanics and angio-trace (build/bin) and python3-yaml."""
 import argparse
 import json
@@ -167,10 +172,9 @@ def plot(rows, png, title):
     names = "   ".join(f"{n} {r['name']}" for n, r in enumerate(rows, 1))
     fig.text(0.01, 0.01, "\n".join(textwrap.wrap(names + "   (zero errors drawn at 1e-16; the red star is the default)", 190)),
              fontsize=7, va="bottom")
-    fig.subplots_adjust(bottom=0.2)
     finish_cost_error_chart(fig, axes[1], "mechanics compute seconds per solve (one thread)",
                             "max |ε − ε_ref| of the box over all solves", title, png)
-    fig.subplots_adjust(bottom=0.2)
+    fig.subplots_adjust(bottom=0.2)  # room for the list of names under the tight layout
     fig.savefig(png, dpi=110)
 
 
@@ -190,8 +194,7 @@ def markdown(rows, reference, run, solves, floor):
     front = set(pareto([(r["seconds_per_solve"], r["error"]) for r in rows]))
     meshes = any(r.get("mesh") for r in rows)
     lines = [f"<!-- made by tools/speed_accuracy.py {run} -->", "",
-             f"Reference: `{' '.join(reference)}`{' on ' + '×'.join(str(d) for d in rows[0]['mesh']) if rows[0].get('mesh') else ''}; "
-             f"{solves} solves replayed per setting.", ""]
+             f"Reference: `{setting_text({'set': reference, 'mesh': rows[0].get('mesh')})}`; {solves} solves replayed per setting.", ""]
     if floor:
         lines += [f"The reference against the finer `{' '.join(floor['set'])}`: max |Δu| / max |u_ref| "
                   f"{floor['error']:.2e}, max |Δε| {floor['contraction_error']:.2e} (the fidelity table's floor).", ""]

@@ -134,7 +134,8 @@ AssemblyEvaluation FiniteStrainAssembly::evaluate(const std::vector<double>& u, 
     const auto ue = element_displacement(u, e);
     const ReferenceElement& ref = reference_[e];
     ElementVector r = ElementVector::Zero(), m = ElementVector::Zero();
-    ElementTangentSum k{};
+    ElementTangentSum k;  // 4.6 kB: cleared only when a tangent is summed into it
+    if (with_tangent) k.fill(0.0);
     double jmin = std::numeric_limits<double>::infinity();
     for (int q = 0; q < kGaussPoints; ++q) {
       const auto& g = ref.gradient[q];

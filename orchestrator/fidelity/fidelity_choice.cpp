@@ -125,8 +125,7 @@ std::string FidelityChoice::explanation() const {
     s += " against " + seconds(default_row->seconds_per_solve) + " for 'default'";
   s += ", predicted " + errors_text(chosen.error) + ", from " +
        table_text(table_origin, table_scene, table_date, table_solves) +
-       "; the error is the mechanics' numerics against the table's most accurate setting, not the mesh's "
-       "discretisation. It sets";
+       "; the errors are " + kFidelityErrorMeaning + ". It sets";
   for (const auto& [path, value] : chosen.settings) s += " mechanics." + path + "=" + value;
   s += ".";
   for (const auto& p : passed_over) s += " Passed over (cheaper and accurate enough): " + p + ".";

@@ -13,6 +13,11 @@
 
 namespace angio::orchestrator {
 
+// What a table's errors are, for the printout and summary.json alike.
+inline constexpr const char* kFidelityErrorMeaning =
+    "maxima over every solve of the table's recorded run, path by path against its most accurate setting "
+    "(floor included): the mechanics' numerics, not the mesh's discretisation";
+
 struct FidelityTarget {
   std::optional<double> contraction_error, displacement_error;  // at least one is set
 };

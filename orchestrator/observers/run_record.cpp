@@ -58,7 +58,7 @@ nlohmann::json fidelity_record(const FidelityChoice& f) {
           {"predicted_error", {{"contraction_error", f.chosen.error.contraction}, {"displacement_error", f.chosen.error.displacement}}},
           {"predicted_seconds_per_solve", f.chosen.seconds_per_solve},
           {"table", {{"origin", f.table_origin}, {"scene", f.table_scene}, {"date", f.table_date}, {"solves", f.table_solves}}},
-          {"meaning", "errors are maxima over every solve of the table's recorded run, path by path against its most accurate setting (floor included): the mechanics' numerics, not the mesh's discretisation"}};
+          {"meaning", std::string("errors are ") + kFidelityErrorMeaning}};
 }
 
 // The units of this file and of stats.csv, so that neither needs the docs to be read.
