@@ -10,7 +10,7 @@ add_library(angio_growth
   released_code_rules.cpp)
 target_include_directories(angio_growth PUBLIC ${PROJECT_SOURCE_DIR})
 # angio::checkpoint: checkpoints are GrowthState messages (serialisation only, no transport).
-target_link_libraries(angio_growth PUBLIC angio::geometry angio::model PRIVATE angio::checkpoint)
+target_link_libraries(angio_growth PUBLIC angio::geometry angio::model PRIVATE angio::checkpoint OpenMP::OpenMP_CXX)
 add_library(angio::growth ALIAS angio_growth)
 
 # Protocol layer: v1 messages <-> library calls (no sockets, tested directly).

@@ -1,5 +1,7 @@
 #include "growth_service/growth_model.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -445,12 +447,14 @@ void GrowthModel::apply_kinematics(const Kinematics& k) {
   ecm_ = std::move(ecm);
   if (!du.empty()) {
     // Eq. (21): x <- x + Σ N_j(x) Δu_j. A point keeps its element and ξ: it moves with the matrix.
-    for (std::size_t i = 0; i < net_.points.size(); ++i) {
-      const auto& loc = net_.locations[i];
+    const auto points = std::int64_t(net_.points.size());
+#pragma omp parallel for schedule(static) num_threads(thread_count())
+    for (std::int64_t i = 0; i < points; ++i) {
+      const auto& loc = net_.locations[std::size_t(i)];
       const auto n = geometry::hex8_shape(loc.xi);
       const auto& conn = mesh_.elements[loc.element];
       for (int a = 0; a < 8; ++a)
-        for (int d = 0; d < 3; ++d) net_.points[i](d) += n(a) * du[3 * conn[a] + d];
+        for (int d = 0; d < 3; ++d) net_.points[std::size_t(i)](d) += n(a) * du[3 * conn[a] + d];
     }
   }
   u_ = std::move(u);
@@ -462,24 +466,41 @@ void GrowthModel::recompute_geometry() {
   volume_.resize(mesh_.element_count());
   for (std::size_t e = 0; e < mesh_.element_count(); ++e) volume_[e] = geometry::hex8_volume(locator_->element_coordinates(std::uint32_t(e)));
   element_length_.assign(mesh_.element_count(), 0.0);
+  // Segments are short against an element (tens of µm against hundreds), so most have both ends
+  // in one element and lie in it whole: its length needs no trace. Points keep their element and
+  // ξ under convection (Eq. 21), so this holds on the deformed mesh too. The others are traced
+  // in parallel (the tracer is const), then every length is summed in segment order, so the sums
+  // are the same bits on any number of threads.
+  std::vector<std::uint32_t> crossing;
+  for (std::uint32_t s = 0; s < net_.segments.size(); ++s)
+    if (net_.length(s) > 0 && !within_one_element(s)) crossing.push_back(s);
+  std::vector<TraceResult> traces(crossing.size());
+  const auto traced = std::int64_t(crossing.size());
+#pragma omp parallel for schedule(dynamic, 64) num_threads(thread_count())
+  for (std::int64_t i = 0; i < traced; ++i) {
+    const auto [a, b] = net_.segments[crossing[std::size_t(i)]];
+    traces[std::size_t(i)] = tracer_->trace(net_.points[a], net_.locations[a], net_.points[b]);
+  }
+  std::size_t next = 0;
   for (std::uint32_t s = 0; s < net_.segments.size(); ++s) {
-    const auto [a, b] = net_.segments[s];
     const double len = net_.length(s);
     if (!(len > 0)) continue;
-    // Segments are short against an element (tens of µm against hundreds), so most have both
-    // ends in one element and lie in it whole: its length needs no trace. Points keep their
-    // element and ξ under convection (Eq. 21), so this holds on the deformed mesh too.
-    const auto& la = net_.locations[a];
-    const auto& lb = net_.locations[b];
-    if (la.element == lb.element && la.xi.cwiseAbs().maxCoeff() < 1 - 1e-9 && lb.xi.cwiseAbs().maxCoeff() < 1 - 1e-9) {
-      element_length_[net_.locations[a].element] += len;
-      continue;
+    if (next < crossing.size() && crossing[next] == s) {
+      for (const auto& piece : traces[next++].pieces) element_length_[piece.element] += (piece.t1 - piece.t0) * len;
+    } else {
+      element_length_[net_.locations[net_.segments[s][0]].element] += len;
     }
-    const TraceResult tr = tracer_->trace(net_.points[a], net_.locations[a], net_.points[b]);
-    for (const auto& piece : tr.pieces) element_length_[piece.element] += (piece.t1 - piece.t0) * len;
   }
   rebuild_index();
 }
+
+bool GrowthModel::within_one_element(std::uint32_t s) const {
+  const auto& la = net_.locations[net_.segments[s][0]];
+  const auto& lb = net_.locations[net_.segments[s][1]];
+  return la.element == lb.element && la.xi.cwiseAbs().maxCoeff() < 1 - 1e-9 && lb.xi.cwiseAbs().maxCoeff() < 1 - 1e-9;
+}
+
+int GrowthModel::thread_count() const { return p_.threads > 0 ? p_.threads : omp_get_num_procs(); }
 
 void GrowthModel::rebuild_index() {
   if (!(p_.anastomosis_distance > 0)) return;

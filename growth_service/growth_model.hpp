@@ -143,6 +143,8 @@ class GrowthModel {
   double scale(double rho) const { return model::density_scale(rho, p_.density_scale); }
   geometry::Hex8Shape shape(std::uint32_t point) const;
   void recompute_geometry();  // volumes, element lengths, anastomosis index
+  bool within_one_element(std::uint32_t segment) const;  // both ends strictly inside one element
+  int thread_count() const;                               // GrowthParameters::threads, 0 = all cores
   void rebuild_index();
   SegmentView view() const { return {&net_.points, &net_.segments, &net_.vessel}; }
   void require_not_started(const char* what) const;

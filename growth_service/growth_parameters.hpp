@@ -64,6 +64,7 @@ struct GrowthParameters {
   bool initial_branch_or_draw;              // step 1: at most one branch per initial fragment
   bool boundary_segments_can_branch;        // false: BCdead segments never branch
   bool mirror_realisation_xy;               // seed, then reflect fibrils and fragments across x = y
+  int threads;  // OpenMP threads of the coupled step's per-segment work; 0 = all; never changes a result
   bool operator==(const GrowthParameters&) const = default;
 };
 

@@ -62,6 +62,7 @@ GrowthParameters parameters_from_proto(const v1::GrowthConfig& c) {
   p.initial_branch_or_draw = c.initial_branch_or_draw();
   p.boundary_segments_can_branch = c.boundary_segments_can_branch();
   p.mirror_realisation_xy = c.mirror_realisation_xy();
+  p.threads = int(c.threads());
   return p;
 }
 

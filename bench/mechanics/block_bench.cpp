@@ -1,14 +1,16 @@
 // The plain block benchmark anyone can repeat in another FE code (e.g. FEBio):
 //   block_bench [--solver auto|cholmod|umfpack|ldlt|sparse_lu|bicgstab] [--divisions 16] [--threads 1]
+//               [--krylov-forcing C]  (the backend property krylov_forcing; 0 = Krylov solves to 1e-12)
 // A unit cube of 16³ hex8 (trilinear, 2×2×2 Gauss points), compressible neo-Hookean
 //   W = μ/2 (I₁ − 3) − μ ln J + λ/2 (ln J)²,  E = 1, ν = 0.3,
 // the face x = 0 clamped (all three components), the face x = 1 moved to u_x = 0.1 (10 % stretch;
 // its y and z free) in 10 equal steps, each solved by full Newton (a new tangent every iteration,
 // no line search needed, relative residual 1e-12 and displacement 1e-12). Printed per step: the
 // Newton iterations and the reaction force (the x-sum of the internal forces on the pulled face),
-// to 12 digits; then the times on one thread (wall and CPU) split into assembly, factorisation
+// to 13 and 17 digits; then the times on one thread (wall and CPU) split into assembly, factorisation
 // and solve, and how many factorisations the linear solver made (AUTO keeps one as the
-// preconditioner of conjugate gradients while it serves: linear_solver.hpp).
+// preconditioner of conjugate gradients while it serves: linear_solver.hpp; each Newton
+// iteration's CG stops at its inexact-Newton forcing term: newton_solver.hpp).
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -55,10 +57,12 @@ LinearSolverKind kind(const std::string& s) {
 int main(int argc, char** argv) {
   std::string solver = "auto";
   int divisions = 16, threads = 1;
+  double forcing = angio::mechanics::NewtonSettings{}.krylov_forcing;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--solver") == 0) solver = argv[i + 1];
     else if (std::strcmp(argv[i], "--divisions") == 0) divisions = std::stoi(argv[i + 1]);
     else if (std::strcmp(argv[i], "--threads") == 0) threads = std::stoi(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--krylov-forcing") == 0) forcing = std::stod(argv[i + 1]);
     else return std::fprintf(stderr, "block_bench: unknown option %s\n", argv[i]), 2;
   }
   omp_set_num_threads(threads);
@@ -79,6 +83,7 @@ int main(int argc, char** argv) {
   p.solver.newton.residual_tolerance = 1e-12;
   p.solver.newton.displacement_tolerance = 1e-12;
   p.solver.newton.max_iterations = 20;
+  p.solver.newton.krylov_forcing = forcing;
 
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
@@ -92,9 +97,12 @@ int main(int argc, char** argv) {
                      std::vector<double>(8 * s.mesh.element_count(), 0.0), nullptr, 1.0);
   assembly.begin_solve(u_start);
   FeProblem problem(assembly, constraints, tangent, u_start, times);
-  std::printf("16³-type block: %d³ hex8, %zu equations, solver %s, %d thread(s)\n\n", divisions,
+  std::printf("16³-type block: %d³ hex8, %zu equations, solver %s, %d thread(s)\n", divisions,
               constraints.free_count(), solver.c_str(), threads);
-  std::printf("| step | stretch | Newton its | reaction force |\n|---|---|---|---|\n");
+  std::printf("Krylov forcing %g (0 = every Krylov solve to %g)\n\n", forcing, kKrylovTolerance);
+  // The 17-digit column compares solvers beyond the 13 printed digits, which can flip at a
+  // rounding edge on a change of 1e-16.
+  std::printf("| step | stretch | Newton its | reaction force | to 17 digits |\n|---|---|---|---|---|\n");
 
   Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.size());
   NewtonSolver newton(p.solver.newton, linear);
@@ -113,13 +121,14 @@ int main(int argc, char** argv) {
     const auto residual = assembly.evaluate(problem.full(x, load), load, false).residual;
     double reaction = 0;
     for (auto node : pulled) reaction += residual(3 * node);
-    std::printf("| %d | %.2f | %d | %.12e |\n", k, kStretch * load, r.iterations, reaction);
+    std::printf("| %d | %.2f | %d | %.12e | %.16e |\n", k, kStretch * load, r.iterations, reaction, reaction);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
   std::printf("\nlinear solver: %s\n", method.c_str());
-  std::printf("Newton iterations: %d; numerical factorisations: %ld; Krylov solves on a kept factorisation: %ld\n",
-              iterations, linear.factorisations(), linear.kept_factor_solves());
+  std::printf("Newton iterations: %d; numerical factorisations: %ld; Krylov solves on a kept factorisation: %ld; "
+              "Krylov iterations (as Eigen counts them) %ld\n",
+              iterations, linear.factorisations(), linear.kept_factor_solves(), linear.krylov_iterations());
   std::printf("time: %.2f s wall, %.2f s CPU; assembly %.2f s, factorisation %.2f s, solve %.2f s\n", wall, cpu_s,
               times.assembly, factorisation, solve);
   return 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 namespace angio::mechanics {
 
@@ -65,13 +66,25 @@ void LinearisedActiveStress::evaluate(const std::vector<Vec3>& points, bool with
     out[g].pairs = 0;
   }
   if (!near_) return;
-  near_->evaluate(points, with_gradient, near_scratch_);
+  const std::vector<StressSample>& near = near_at(points, with_gradient);
   for (std::size_t g = 0; g < points.size(); ++g) {
-    out[g].stress += near_scratch_[g].stress;
+    out[g].stress += near[g].stress;
     if (with_gradient)
-      for (int k = 0; k < 3; ++k) out[g].gradient[k] += near_scratch_[g].gradient[k];
-    out[g].pairs = near_scratch_[g].pairs;
+      for (int k = 0; k < 3; ++k) out[g].gradient[k] += near[g].gradient[k];
+    out[g].pairs = near[g].pairs;
   }
+}
+
+// σ_near at the points: kept from expand() when they are the anchors bit for bit (and it has the
+// gradient asked for), else evaluated.
+const std::vector<StressSample>& LinearisedActiveStress::near_at(const std::vector<Vec3>& points,
+                                                                 bool with_gradient) const {
+  const bool at_anchors = near_at_anchors_.size() == points.size() && anchors_.size() == points.size() &&
+                          (near_at_anchors_gradient_ || !with_gradient) &&
+                          std::memcmp(points.data(), anchors_.data(), points.size() * sizeof(Vec3)) == 0;
+  if (at_anchors) return near_at_anchors_;
+  near_->evaluate(points, with_gradient, near_scratch_);
+  return near_scratch_;
 }
 
 void LinearisedActiveStress::linearise(const std::vector<Vec3>& points) { expand(points, true); }
@@ -85,11 +98,12 @@ void LinearisedActiveStress::expand(const std::vector<Vec3>& points, bool with_g
   std::vector<StressSample> fresh;
   field_->evaluate(anchors_, !keep_gradient, fresh);
   if (near_) {  // the expansion is of σ_rest = σ_A − σ_near
-    near_->evaluate(anchors_, !keep_gradient, near_scratch_);
+    near_->evaluate(anchors_, !keep_gradient, near_at_anchors_);
+    near_at_anchors_gradient_ = !keep_gradient;
     for (std::size_t g = 0; g < fresh.size(); ++g) {
-      fresh[g].stress -= near_scratch_[g].stress;
+      fresh[g].stress -= near_at_anchors_[g].stress;
       if (!keep_gradient)
-        for (int k = 0; k < 3; ++k) fresh[g].gradient[k] -= near_scratch_[g].gradient[k];
+        for (int k = 0; k < 3; ++k) fresh[g].gradient[k] -= near_at_anchors_[g].gradient[k];
     }
   }
   if (keep_gradient) {

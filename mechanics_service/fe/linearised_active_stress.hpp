@@ -64,6 +64,7 @@ class LinearisedActiveStress final : public ActiveStressSource {
  private:
   void expand(const std::vector<Vec3>& points, bool with_gradient);
   double measure_error(const std::vector<Vec3>& points) const;
+  const std::vector<StressSample>& near_at(const std::vector<Vec3>& points, bool with_gradient) const;
 
   std::unique_ptr<ActiveStressSource> field_, near_;
   ActiveStressLinearisation settings_;
@@ -71,6 +72,10 @@ class LinearisedActiveStress final : public ActiveStressSource {
   std::vector<Vec3> anchors_;           // x_a, where the expansion's value was evaluated
   std::vector<StressSample> expansion_;  // σ_A (σ_rest with a near part) there, and the gradient
   mutable std::vector<StressSample> near_scratch_;
+  // σ_near at the anchors as expand() evaluated it: Newton's first residual of a pass is at the
+  // anchors, and reads it from here instead of evaluating it again (the same bits).
+  std::vector<StressSample> near_at_anchors_;
+  bool near_at_anchors_gradient_ = false;
   mutable ActiveStressCounts counts_;
   double error_ = 0, seconds_ = 0;
 };

@@ -60,6 +60,7 @@ SolverParameters solver(const v1::SolverSettings& s, const v1::FiniteStrainPrope
   p.threads = int(engine.threads());
   p.active_stress_tolerance = engine.active_stress_tolerance();
   p.linear_solver = linear_solver(engine.linear_solver());
+  p.newton.krylov_forcing = engine.krylov_forcing();
   return p;
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/SparseLU>
 #include <Eigen/UmfPackSupport>
 
+#include <algorithm>
 #include <string>
 #include <tuple>
 
@@ -170,17 +171,22 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
   return false;
 }
 
-Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs) {
+Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs, double krylov_tolerance) {
   Impl& m = *impl_;
   if (m.active == Impl::use_bicgstab || m.active == Impl::use_cg) {
+    const double tolerance = std::max(krylov_tolerance, kKrylovTolerance);
+    m.cg.setTolerance(tolerance);
+    m.bicgstab.setTolerance(tolerance);
     auto krylov = [&](int& iterations) -> std::pair<Eigen::VectorXd, bool> {
       if (m.active == Impl::use_cg) {
         Eigen::VectorXd x = m.cg.solve(rhs);
         iterations = int(m.cg.iterations());
+        krylov_iterations_ += iterations;
         return {x, m.cg.info() == Eigen::Success};
       }
       Eigen::VectorXd x = m.bicgstab.solve(rhs);
       iterations = int(m.bicgstab.iterations());
+      krylov_iterations_ += iterations;
       return {x, m.bicgstab.info() == Eigen::Success};
     };
     if (!m.factor_fresh) ++kept_factor_solves_;

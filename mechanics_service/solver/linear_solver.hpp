@@ -48,7 +48,9 @@ class LinearSolver {
   // Returns false (and sets method() to the reason) when no method could factorise K.
   bool factorize(const Eigen::SparseMatrix<double>& k, bool symmetric);
   // A BiCGSTAB solve that does not converge falls back to SparseLU of the same K (method() says so).
-  Eigen::VectorXd solve(const Eigen::VectorXd& rhs);
+  // krylov_tolerance is the relative residual ‖K x − b‖/‖b‖ a Krylov method stops at (the
+  // Newton solver's forcing term; never below kKrylovTolerance); direct methods ignore it.
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs, double krylov_tolerance = kKrylovTolerance);
   const std::string& method() const { return method_; }
   // The next Krylov factorize() makes a fresh factorisation (the mechanics backend calls it at
   // the start of every solve, so that a solve's answer does not depend on the solves before it).
@@ -56,12 +58,13 @@ class LinearSolver {
   // Numerical factorisations so far, and Krylov solves run on a kept (older) factorisation.
   long factorisations() const { return factorisations_; }
   long kept_factor_solves() const { return kept_factor_solves_; }
+  long krylov_iterations() const { return krylov_iterations_; }  // summed over every Krylov solve
 
  private:
   struct Impl;
   bool factorize_krylov(const Eigen::SparseMatrix<double>& k, bool symmetric);
   bool refresh_preconditioner(const Eigen::SparseMatrix<double>& k, bool symmetric);
-  long factorisations_ = 0, kept_factor_solves_ = 0;
+  long factorisations_ = 0, kept_factor_solves_ = 0, krylov_iterations_ = 0;
   std::unique_ptr<Impl> impl_;
   LinearSolverKind kind_;
   std::string method_;

@@ -13,6 +13,19 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
+// The relative residual a Krylov solve of this iteration's Newton system stops at
+// (NewtonSettings::krylov_forcing). The linear error then adds at most η‖R‖ to the next
+// residual, against Newton's own O(‖R‖²): c‖R‖/‖R_0‖ keeps the quadratic rate, and once ‖R‖ is
+// near the goal (the tolerance, or the roundoff floor if that is larger) the step need only reach
+// a hundredth of it. A tenth left the converged state near the tolerance itself, and the 16³
+// block's reaction force 2e-13 from the exactly solved one; a hundredth, 1.2e-14 (docs/mechanics.md).
+double krylov_forcing_term(const NewtonSettings& s, double residual, double r0, double roundoff_floor) {
+  if (s.krylov_forcing <= 0 || !(residual > 0)) return kKrylovTolerance;
+  const double goal = std::max(s.residual_tolerance * r0, roundoff_floor);
+  const double eta = std::max(s.krylov_forcing * residual / r0, 0.01 * goal / residual);
+  return std::clamp(eta, kKrylovTolerance, s.krylov_forcing);
+}
+
 NewtonSolver::NewtonSolver(const NewtonSettings& s, LinearSolver& linear) : settings_(s), linear_(linear) {}
 
 bool NewtonSolver::step(NonlinearProblem& problem, Eigen::VectorXd& x, double load, NewtonReport& rep,
@@ -47,7 +60,7 @@ bool NewtonSolver::step(NonlinearProblem& problem, Eigen::VectorXd& x, double lo
     rep.linear_solver = linear_.method();
     if (!ok) return fail("linear solve failed: " + linear_.method(), ev);
     t0 = std::chrono::steady_clock::now();
-    const Eigen::VectorXd dx = linear_.solve(-r);
+    const Eigen::VectorXd dx = linear_.solve(-r, krylov_forcing_term(settings_, ev.residual_norm, r0, ev.roundoff_floor));
     rep.solve_seconds += since(t0);
     rep.linear_solver = linear_.method();  // a Krylov solve may have fallen back to LU
     if (!dx.allFinite()) return fail("linear solve produced non-finite values", ev);

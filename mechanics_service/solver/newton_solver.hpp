@@ -47,6 +47,11 @@ struct NewtonSettings {
   bool line_search = true;
   int max_cutbacks = 5;
   int max_line_search_steps = 8;
+  // Inexact Newton (Dembo, Eisenstat & Steihaug 1982) for the Krylov linear solvers: iteration k
+  // solves K δu = −R_k only to the relative residual η_k = c·‖R_k‖/‖R_0‖ (c = krylov_forcing,
+  // at most c), which keeps Newton quadratic, and never tighter than the step needs to meet the
+  // residual tolerance with a margin of 100. 0 = every Krylov solve to kKrylovTolerance.
+  double krylov_forcing = 0.1;
   bool operator==(const NewtonSettings&) const = default;
 };
 
@@ -67,6 +72,10 @@ struct NewtonReport {
   double factorisation_seconds = 0, solve_seconds = 0;
   double initial_residual = 0;  // ‖R‖ at the start (the reference of the relative norms)
 };
+
+// The relative residual at which iteration k's Krylov solve stops (NewtonSettings::krylov_forcing),
+// from ‖R_k‖, the reference ‖R_0‖ and the roundoff floor; kKrylovTolerance when forcing is off.
+double krylov_forcing_term(const NewtonSettings& s, double residual, double r0, double roundoff_floor);
 
 class NewtonSolver {
  public:

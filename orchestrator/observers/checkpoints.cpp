@@ -83,6 +83,7 @@ void CheckpointObserver::write_on_signal(const Step& step) {
 }
 
 void CheckpointObserver::write(std::uint32_t step, const char* taken) {
+  if (flush_outputs_) flush_outputs_();
   const fs::path root = fs::path(run_dir_) / "checkpoints";
   const fs::path dir = root / folder_name(step);
   const fs::path partial = root / ("." + folder_name(step) + ".partial");

@@ -44,13 +44,16 @@ CheckpointListing list_checkpoints(const std::string& run_dir);
 
 class CheckpointObserver final : public RunObserver {
  public:
-  // interval 0 = never (a signal still writes one).
+  // interval 0 = never (a signal still writes one). flush_outputs, called before each checkpoint,
+  // puts on disk what the other observers still write in the background (the frames): a resumed
+  // run keeps the outputs up to its checkpoint, so they must exist when the checkpoint does.
   CheckpointObserver(std::string run_dir, std::uint32_t interval, StateRequest request,
-                     TracePosition trace_position)
+                     TracePosition trace_position, std::function<void()> flush_outputs = {})
       : run_dir_(std::move(run_dir)),
         interval_(interval),
         request_(std::move(request)),
-        trace_position_(std::move(trace_position)) {}
+        trace_position_(std::move(trace_position)),
+        flush_outputs_(std::move(flush_outputs)) {}
   // Drops the checkpoints after step k (the interrupted run's, past the point it resumes from).
   void run_resumed(const RunStart&, std::uint32_t checkpoint_step) override;
   void step_completed(const StepResult& result, const StepTimings&) override;
@@ -68,6 +71,7 @@ class CheckpointObserver final : public RunObserver {
   std::uint32_t interval_;
   StateRequest request_;
   TracePosition trace_position_;
+  std::function<void()> flush_outputs_;
   std::uint32_t last_written_ = 0;
   bool any_written_ = false;
 };

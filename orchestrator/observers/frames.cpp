@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "orchestrator/output/vessel_frame.hpp"
 
@@ -38,8 +39,17 @@ std::string frame_name(const char* stem, std::size_t index, const char* ext) {
 
 }  // namespace
 
-FrameWriter::FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius)
+struct FrameWriter::Frame {
+  double time = 0;
+  std::size_t index = 0;
+  std::vector<VtkArray> point_data, cell_data, segment_data;
+  std::vector<double> points;
+  std::vector<std::uint32_t> segments;
+};
+
+FrameWriter::FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius, bool asynchronous)
     : dir_(std::move(run_dir)),
+      asynchronous_(asynchronous),
       nodes_(mesh.node_count()),
       elements_(mesh.element_count()),
       vessel_radius_(vessel_radius),
@@ -50,11 +60,23 @@ FrameWriter::FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, dou
   for (const auto& e : mesh.elements) cells_.insert(cells_.end(), e.begin(), e.end());
 }
 
+FrameWriter::~FrameWriter() {
+  if (in_flight_.valid()) in_flight_.wait();  // a failure it had is the run's to report, not ours
+}
+
+void FrameWriter::finish() {
+  if (in_flight_.valid()) in_flight_.get();
+}
+
 void FrameWriter::write(double time, const v1::GrowthReply& growth,
                         const v1::MechanicsReply& mechanics) {
-  const std::size_t index = mesh_series_.size();
-  std::vector<VtkArray> point_data, cell_data;
+  finish();
+  auto frame = std::make_shared<Frame>();
+  frame->time = time;
+  frame->index = frames_++;
   const auto& k = mechanics.kinematics();
+  auto& point_data = frame->point_data;
+  auto& cell_data = frame->cell_data;
   add_if_sized(point_data, "displacement", 3, k.displacement(), nodes_);
   add_if_sized(point_data, "J", 1, k.jacobian(), nodes_);
   add_if_sized(point_data, "deformation_gradient", 9, k.deformation_gradient(), nodes_);
@@ -66,28 +88,37 @@ void FrameWriter::write(double time, const v1::GrowthReply& growth,
   add_if_sized(cell_data, "active_stress_magnitude", 1, mechanics.active_stress_magnitude(),
                elements_);
   add_if_sized(cell_data, "cauchy_stress", 9, mechanics.element_cauchy_stress(), elements_);
-  const std::string mesh_file = "frames/" + frame_name("mesh", index, "vtu");
-  write_vtu(dir_ + "/" + mesh_file, time, points_, cells_, point_data, cell_data);
 
   const auto& net = growth.network();
-  const std::vector<double> points(net.points().begin(), net.points().end());  // float32 values, kept exact
-  const std::vector<std::uint32_t> segments(net.segments().begin(), net.segments().end());
-  const std::size_t n_segments = segments.size() / 2;
-  std::vector<VtkArray> segment_data;
-  add_if_sized(segment_data, "vessel_id", 1, net.vessel_id(), n_segments);
-  add_if_sized(segment_data, "age", 1, net.age(), n_segments);
-  add_if_sized(segment_data, "angle_to_x_deg", 1, net.angle_to_x_deg(), n_segments);
-  add_if_sized(segment_data, "radius", 1, std::vector<double>(n_segments, vessel_radius_), n_segments);
-  const std::string vessel_file = vessel_frame_file(index);
-  write_vtp(dir_ + "/" + vessel_file, time, points, segments, {}, segment_data);
+  frame->points.assign(net.points().begin(), net.points().end());  // float32 values, kept exact
+  frame->segments.assign(net.segments().begin(), net.segments().end());
+  const std::size_t n_segments = frame->segments.size() / 2;
+  add_if_sized(frame->segment_data, "vessel_id", 1, net.vessel_id(), n_segments);
+  add_if_sized(frame->segment_data, "age", 1, net.age(), n_segments);
+  add_if_sized(frame->segment_data, "angle_to_x_deg", 1, net.angle_to_x_deg(), n_segments);
+  add_if_sized(frame->segment_data, "radius", 1, std::vector<double>(n_segments, vessel_radius_), n_segments);
+  if (asynchronous_)
+    in_flight_ = std::async(std::launch::async, [this, frame] { write_files(*frame); });
+  else
+    write_files(*frame);
+}
 
-  mesh_series_.add(time, mesh_file);
-  vessel_series_.add(time, vessel_file);
+// The frame's two files, then the series that list them (so a .pvd never names a file that is
+// not complete).
+void FrameWriter::write_files(const Frame& frame) {
+  const std::string mesh_file = "frames/" + frame_name("mesh", frame.index, "vtu");
+  write_vtu(dir_ + "/" + mesh_file, frame.time, points_, cells_, frame.point_data, frame.cell_data);
+  const std::string vessel_file = vessel_frame_file(frame.index);
+  write_vtp(dir_ + "/" + vessel_file, frame.time, frame.points, frame.segments, {}, frame.segment_data);
+  mesh_series_.add(frame.time, mesh_file);
+  vessel_series_.add(frame.time, vessel_file);
   mesh_series_.write();
   vessel_series_.write();
 }
 
 void FrameWriter::keep_frames(const std::vector<double>& times) {
+  finish();
+  frames_ = times.size();
   for (std::size_t index = 0; index < times.size(); ++index) {
     mesh_series_.add(times[index], "frames/" + frame_name("mesh", index, "vtu"));
     vessel_series_.add(times[index], "frames/" + frame_name("vessels", index, "vtp"));
@@ -103,11 +134,11 @@ void FrameWriter::keep_frames(const std::vector<double>& times) {
   vessel_series_.write();
 }
 
-std::string FrameWriter::next_vessel_file() const { return vessel_frame_file(mesh_series_.size()); }
+std::string FrameWriter::next_vessel_file() const { return vessel_frame_file(frames_); }
 
 FrameObserver::FrameObserver(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius,
                              std::uint32_t output_interval, std::uint32_t steps)
-    : writer_(std::move(run_dir), mesh, vessel_radius), output_interval_(output_interval), steps_(steps) {}
+    : writer_(std::move(run_dir), mesh, vessel_radius, true), output_interval_(output_interval), steps_(steps) {}
 
 bool FrameObserver::needs_network(const Step& step) const {
   if (step.kind != StepKind::kCoupled) return true;

@@ -7,6 +7,7 @@
 // active-stress magnitude) and the last GrowthReply (φ per element, ρ per node, fibril direction
 // when included). Arrays a service did not send, or sent with the wrong size, are left out of
 // the file rather than guessed. The vessel network is in the current configuration.
+#include <future>
 #include <string>
 
 #include "geometry/hex_mesh.hpp"
@@ -21,10 +22,20 @@ namespace v1 = ::angiocosim::v1;
 class FrameWriter {
  public:
   // vessel_radius (µm, growth.vessel_radius) goes on every segment, for ParaView's Tube filter.
-  FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius);
+  // In the background (asynchronous = true), write() copies what the frame needs and returns;
+  // compressing and writing the files, then the .pvd series, run on one worker thread while the
+  // services compute the next steps. At most one frame is in flight: write() and finish() wait
+  // for it first, and rethrow what it failed with, so a frame that could not be written fails
+  // the run at the next frame or at its end (the run never looks finished without its frames).
+  FrameWriter(std::string run_dir, const geometry::HexMesh& mesh, double vessel_radius, bool asynchronous = false);
+  ~FrameWriter();  // waits for the frame in flight
+  FrameWriter(const FrameWriter&) = delete;
+  FrameWriter& operator=(const FrameWriter&) = delete;
   // Writes frame `index` at `time` and rewrites mesh.pvd / vessels.pvd.
   void write(double time, const v1::GrowthReply& growth, const v1::MechanicsReply& mechanics);
-  std::size_t frames() const { return mesh_series_.size(); }
+  // Waits until every frame is on disk; rethrows a background write's failure.
+  void finish();
+  std::size_t frames() const { return frames_; }  // written, or in flight
   // A resumed run: counts the frames 0 .. count-1 already on disk into the series (not rewritten),
   // deletes any later frame files, and rewrites mesh.pvd / vessels.pvd.
   void keep_frames(const std::vector<double>& times);
@@ -32,7 +43,12 @@ class FrameWriter {
   std::string next_vessel_file() const;
 
  private:
+  struct Frame;  // one frame's files' content, copied out of the replies
+  void write_files(const Frame& frame);
   std::string dir_;
+  bool asynchronous_;
+  std::size_t frames_ = 0;
+  std::future<void> in_flight_;
   std::vector<double> points_;
   std::vector<std::uint32_t> cells_;
   std::size_t nodes_, elements_;
@@ -53,6 +69,9 @@ class FrameObserver final : public RunObserver {
   void run_resumed(const RunStart& start, std::uint32_t checkpoint_step) override;
   void step_replayed(const StepResult& result) override;
   void step_completed(const StepResult& result, const StepTimings&) override;
+  void run_finished(const RunOutcome&) override { writer_.finish(); }
+  // Every frame so far on disk (a checkpoint calls it: what it resumes from must be there).
+  void flush() { writer_.finish(); }
   std::size_t frames() const { return writer_.frames(); }
   const FrameWriter& writer() const { return writer_; }
 

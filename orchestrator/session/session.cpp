@@ -74,7 +74,7 @@ class Session final : private StepListener {
   std::vector<RunObserver*> observers_;                // all of them, in notification order
   CheckpointObserver* checkpoints_ = nullptr;          // also written on a signal
   bool stopped_at_step_end_ = false;                   // a signal waited for the step to end
-  const FrameObserver* frames_ = nullptr;              // where a frame's network goes
+  FrameObserver* frames_ = nullptr;                    // where a frame's network goes
   SteadyClock::time_point started_ = SteadyClock::now();
   // Where the current step began: the clock and each service's totals.
   SteadyClock::time_point step_began_;
@@ -109,7 +109,7 @@ void Session::register_observers(const SessionOptions& options,
   auto checkpoints = std::make_unique<CheckpointObserver>(
       run_dir_.path(), config_.run.checkpoint_interval,
       [this](Origin service, std::uint32_t step) { return services_.checkpoint(service, step); },
-      [this] { return services_.trace_bytes(); });
+      [this] { return services_.trace_bytes(); }, [this] { frames_->flush(); });
   checkpoints_ = checkpoints.get();
   own(std::move(checkpoints));
   own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv"), config_.probe_set));

@@ -10,9 +10,10 @@
 namespace angio::growth {
 namespace {
 
-std::unique_ptr<GrowthModel> make(std::uint64_t seed) {
+std::unique_ptr<GrowthModel> make(std::uint64_t seed, int threads = 0) {
   GrowthParameters p = test::default_parameters();
   p.fragment_count = 150;
+  p.threads = threads;
   auto kinds = test::all_faces(BoundaryKind::Construct);
   kinds["x_max"] = kinds["y_max"] = kinds["z_max"] = BoundaryKind::Mesh;
   auto m = std::make_unique<GrowthModel>(
@@ -61,6 +62,18 @@ TEST(Determinism, SameSeedSameNetworkByteForByte) {
   EXPECT_GT(s.branch_points, 0u);
   EXPECT_GT(s.anastomoses, 0u);
   EXPECT_GT(s.segments, 600u);
+}
+
+// The coupled step's per-segment work runs on GrowthParameters::threads: one thread and two give
+// the same network, φ and checkpoint to the last byte (traces summed in segment order).
+TEST(Determinism, ThreadCountDoesNotChangeABit) {
+  auto one = make(42, 1), two = make(42, 2);
+  run(*one, 0, 12);
+  run(*two, 0, 12);
+  EXPECT_EQ(one->checkpoint(), two->checkpoint());
+  EXPECT_EQ(one->phi(), two->phi());
+  EXPECT_EQ(one->network_arrays().points, two->network_arrays().points);
+  EXPECT_GT(one->statistics().segments, 600u);  // on 250 µm elements: hundreds of them traced
 }
 
 TEST(Determinism, CheckpointAndRestoreEqualsUninterruptedRun) {

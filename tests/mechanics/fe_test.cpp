@@ -669,6 +669,85 @@ TEST(LinearSolver, KeptFactorisationSolvesLaterTangentsAndIsRefreshedWhenItNoLon
   }
 }
 
+// The inexact-Newton forcing term (NewtonSettings::krylov_forcing): quadratic in ‖R‖ far from
+// the solution, never tighter than a hundredth of what the tolerance (or the roundoff floor, when
+// larger) needs, within [kKrylovTolerance, c]; off (c = 0) every Krylov solve goes to 1e-12.
+TEST(NewtonSolver, ForcingTermFollowsTheResidualAndStopsAtWhatTheToleranceNeeds) {
+  NewtonSettings s;
+  s.residual_tolerance = 1e-10;
+  s.krylov_forcing = 0.1;
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 1.0, 1.0, 0), 0.1);         // at the start: c
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 1e-3, 1.0, 0), 1e-4);       // c‖R‖/‖R0‖
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 1e-8, 1.0, 0), 0.01 * 1e-10 / 1e-8);  // the goal's margin
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 1e-8, 1.0, 1e-7), 0.1);     // a floor above the goal
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 2.0, 1.0, 0), 0.1);         // never looser than c
+  s.residual_tolerance = 1e-24;
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 1e-12, 1.0, 0), kKrylovTolerance);  // never tighter
+  s.krylov_forcing = 0;
+  EXPECT_DOUBLE_EQ(krylov_forcing_term(s, 1.0, 1.0, 0), kKrylovTolerance);
+}
+
+// A block large enough for AUTO's conjugate gradients (clamped at x = 0, pulled 5 % at x = 1):
+// with the forcing term, Newton reaches the same state as with every CG solve to 1e-12, in the
+// same number of iterations, and a Krylov solve stops at the tolerance it is given.
+TEST(NewtonSolver, InexactKrylovSolvesReachTheExactlySolvedStateInAsManyIterations) {
+  MechanicsSetup s;
+  s.mesh = make_box_mesh({0, 0, 0}, {1, 1, 1}, {13, 13, 13});
+  s.faces = faces({{"x_min", FaceConstraint::fixed}});
+  for (auto node : s.mesh.find_face_set("x_max")->nodes) s.prescribed.push_back({node, 0, 0.05});
+  auto solve = [&](double forcing) {
+    auto p = elastic_parameters(1.0, 0.3);
+    p.solver.newton.residual_tolerance = 1e-12;
+    p.solver.newton.displacement_tolerance = 1e-12;
+    p.solver.newton.krylov_forcing = forcing;
+    auto b = make(s, p);
+    const MechanicsResult r = b->solve({}, 1.0);
+    EXPECT_TRUE(r.report.converged) << r.report.message;
+    EXPECT_EQ(r.report.linear_solver, "cg, kept cholmod");
+    return std::pair{b->displacement(), r.report};
+  };
+  const auto [u_exact, exact] = solve(0);
+  const auto [u_inexact, inexact] = solve(0.1);
+  EXPECT_EQ(inexact.newton_iterations, exact.newton_iterations);
+  EXPECT_LE(inexact.residual_norms.back(), 1e-12);
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < u_exact.size(); ++i)
+    diff = std::max(diff, std::abs(u_exact[i] - u_inexact[i])), scale = std::max(scale, std::abs(u_exact[i]));
+  std::printf("Newton iterations %d (exact CG) and %d (forcing 0.1); max |Δu| / max |u| = %.2e\n", exact.newton_iterations,
+              inexact.newton_iterations, diff / scale);
+  EXPECT_LT(diff / scale, 1e-11);  // ten times Newton's displacement tolerance
+  EXPECT_GT(diff, 0.0);  // the solves did stop earlier (else the test shows nothing)
+}
+
+TEST(LinearSolver, KrylovSolvesStopAtTheToleranceGivenAndDirectOnesIgnoreIt) {
+  const int n = int(kDirectLuEquations) + 100;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(i, i, 2.5 + 0.3 * std::sin(0.01 * i));
+    if (i + 1 < n) t.emplace_back(i, i + 1, -1.0), t.emplace_back(i + 1, i, -1.0);
+  }
+  Eigen::SparseMatrix<double> k(n, n);
+  k.setFromTriplets(t.begin(), t.end());
+  k.makeCompressed();
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1, 1).array().cos();
+  LinearSolver cg(LinearSolverKind::automatic), direct(LinearSolverKind::cholmod);
+  // A nearby K on the kept factor, so that CG has iterations to stop.
+  ASSERT_TRUE(cg.factorize(k, true));
+  ASSERT_EQ(cg.method(), "cg, kept cholmod");
+  cg.solve(b);
+  Eigen::SparseMatrix<double> k2 = k;
+  k2.diagonal().array() += 0.2;
+  ASSERT_TRUE(cg.factorize(k2, true));
+  ASSERT_TRUE(direct.factorize(k2, true));
+  const double loose = (k2 * cg.solve(b, 1e-4) - b).norm() / b.norm();
+  const double tight = (k2 * cg.solve(b) - b).norm() / b.norm();
+  std::printf("relative residuals: CG to 1e-4 %.2e, to the default %.2e\n", loose, tight);
+  EXPECT_LE(loose, 1e-4);
+  EXPECT_GT(loose, 1e-11);
+  EXPECT_LE(tight, kKrylovTolerance);
+  EXPECT_LT((k2 * direct.solve(b, 1e-2) - b).norm() / b.norm(), 1e-13);
+}
+
 // Symmetry planes of any orientation: the LAC eighth turned by a rotation R (its x_max, y_max
 // and, for the oblique turn, z_max planes tilted; the sprouts turned with it) must give the
 // turned solution, u'(R X) = R u(X), node by node. The tilted planes' constraints (local frames

@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "geometry/hex_mesh.hpp"
@@ -96,6 +98,58 @@ TEST(VtkWriter, FramesReadBackWithArraysAndTimes) {
   // Not sent: not written (no guessed fibril field).
   EXPECT_FALSE(last["point_data"].contains("fibril_direction"));
   fs::remove_all(dir);
+}
+
+// The run's FrameObserver writes in the background: the files must be the same bytes as when
+// written in line, and a frame that could not be written must surface at the next call (the run
+// then fails) without the series listing it.
+namespace {
+std::pair<v1::GrowthReply, v1::MechanicsReply> small_frame(const angio::geometry::HexMesh& mesh, int f) {
+  v1::GrowthReply g;
+  v1::MechanicsReply m;
+  for (std::size_t e = 0; e < mesh.element_count(); ++e) g.add_phi(0.01 * (f + 1));
+  for (std::size_t n = 0; n < mesh.node_count(); ++n)
+    for (int c = 0; c < 3; ++c) m.mutable_kinematics()->add_displacement(0.1 * f * (c + 1));
+  for (double x : {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0}) g.mutable_network()->add_points(x + f);
+  for (unsigned s : {0u, 1u, 1u, 2u}) g.mutable_network()->add_segments(s);
+  return {g, m};
+}
+std::string bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+TEST(VtkWriter, BackgroundFramesAreTheSameBytesAndAFailedOneSurfacesAtTheNextCall) {
+  const fs::path root = fs::temp_directory_path() / ("angio-vtk-async-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const auto mesh = angio::geometry::make_box_mesh({0, 0, 0}, {2, 1, 1}, {2, 1, 1});
+  for (const bool background : {false, true}) {
+    FrameWriter frames((root / (background ? "async" : "sync")).string(), mesh, 3.5, background);
+    for (int f = 0; f < 3; ++f) {
+      const auto [g, m] = small_frame(mesh, f);
+      frames.write(0.5 * f, g, m);
+      EXPECT_EQ(frames.frames(), std::size_t(f + 1));
+    }
+    frames.finish();
+  }
+  for (const char* file : {"mesh.pvd", "vessels.pvd", "frames/mesh_0002.vtu", "frames/vessels_0000.vtp",
+                           "frames/vessels_0002.vtp"}) {
+    ASSERT_TRUE(fs::exists(root / "async" / file)) << file;
+    EXPECT_EQ(bytes_of(root / "async" / file), bytes_of(root / "sync" / file)) << file;
+  }
+
+  const fs::path dir = root / "failing";
+  FrameWriter frames(dir.string(), mesh, 3.5, true);
+  const auto [g, m] = small_frame(mesh, 0);
+  frames.write(0, g, m);
+  frames.finish();
+  fs::create_directories(dir / "frames" / "vessels_0001.vtp");  // frame 1's file cannot be written
+  frames.write(1, g, m);  // returns: the write runs in the background
+  EXPECT_THROW(frames.finish(), std::exception);
+  EXPECT_EQ(bytes_of(dir / "vessels.pvd").find("vessels_0001"), std::string::npos);  // not listed
+  frames.finish();  // reported once; the writer is usable again
+  fs::remove_all(root);
 }
 
 TEST(VtkWriter, CheckerRejectsACorruptFile) {
