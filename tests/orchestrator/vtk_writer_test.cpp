@@ -11,6 +11,7 @@
 
 #include "geometry/hex_mesh.hpp"
 #include "orchestrator/output/vtk_writer.hpp"
+#include "orchestrator/observers/checkpoints.hpp"
 #include "orchestrator/observers/frames.hpp"
 
 namespace fs = std::filesystem;
@@ -150,6 +151,34 @@ TEST(VtkWriter, BackgroundFramesAreTheSameBytesAndAFailedOneSurfacesAtTheNextCal
   EXPECT_EQ(bytes_of(dir / "vessels.pvd").find("vessels_0001"), std::string::npos);  // not listed
   frames.finish();  // reported once; the writer is usable again
   fs::remove_all(root);
+}
+
+// A checkpoint says "the run up to step k is on disk": the frames written in the background must
+// be flushed before the services are asked for their states, for an interval and a signal one.
+TEST(CheckpointObserver, FlushesTheBackgroundOutputsBeforeItAsksForTheStates) {
+  const fs::path dir = fs::temp_directory_path() / ("angio-ckpt-flush-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<std::string> calls;
+  CheckpointObserver checkpoints(
+      dir.string(), 2,
+      [&](Origin service, std::uint32_t step) {
+        calls.push_back(std::string(service == Origin::kGrowth ? "growth " : "mechanics ") + std::to_string(step));
+        v1::CheckpointReply r;
+        r.set_state("state");
+        r.set_format("fake/1");
+        return r;
+      },
+      [] { return std::uint64_t{0}; }, [&] { calls.push_back("flush"); });
+  const v1::GrowthReply growth;
+  const std::vector<v1::MechanicsReply> solves;
+  const Step interval{StepKind::kCoupled, 2, 0.0, 1.0}, other{StepKind::kCoupled, 3, 1.0, 2.0};
+  checkpoints.step_completed({interval, growth, solves}, {});
+  checkpoints.step_completed({other, growth, solves}, {});  // not an interval step: nothing
+  checkpoints.write_on_signal(other);
+  EXPECT_EQ(calls, (std::vector<std::string>{"flush", "growth 2", "mechanics 2", "flush", "growth 3", "mechanics 3"}));
+  EXPECT_TRUE(fs::exists(dir / "checkpoints" / "step_0002" / "checkpoint.json"));
+  fs::remove_all(dir);
 }
 
 TEST(VtkWriter, CheckerRejectsACorruptFile) {
