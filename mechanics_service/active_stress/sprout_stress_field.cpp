@@ -141,6 +141,16 @@ struct SourceArrays {
   std::vector<std::int32_t> ix;  // x index of the source's cell (the blend weights of a row)
 };
 
+// The loops below run over whole vectors of kLanes entries from a run's start, the lanes past
+// the run's end counting zero. A run is short (a row's far cells, or the sources of a few
+// cells), and GCC 12 finishes a vectorised loop with a scalar tail: perf put half of the far
+// loop's time in it. The arrays carry kLanes zero entries past their end, so the last run's
+// lanes stay in bounds. 8 doubles: the AVX-512 clone's width (a multiple of the others').
+constexpr std::size_t kLanes = 8;
+inline std::size_t whole_lanes_end(std::size_t begin, std::size_t end) {
+  return begin + (end - begin + kLanes - 1) / kLanes * kLanes;
+}
+
 // Per-cell blend weights of one row of cells, indexed by the cell's x index: α (the exact sum's
 // share; 1 − α is the aggregate's) and ∂α/∂x. Cells outside the blend shell have α ∈ {0, 1}
 // and ∇α = 0. See Impl::blended_row.
@@ -171,15 +181,16 @@ template <bool Grad, bool Weighted, class Law>
   double h0 = 0, h1 = 0, h2 = 0;
   const double a = rad.a, b = rad.b;
   constexpr double eps = SproutStressField::kCoincidentRadius;
+  const std::size_t lanes_end = whole_lanes_end(begin, end);
 #pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
                                g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
-  for (std::size_t j = begin; j < end; ++j) {
+  for (std::size_t j = begin; j < lanes_end; ++j) {
     // Eq. (7): r = x_s − x, the difference taken in double (positions are ~1e4 µm).
     const double rx = px[j] - x0, ry = py[j] - x1, rz = pz[j] - x2;
     const double dx = vx[j], dy = vy[j], dz = vz[j];
     const double wj = Weighted ? wb->alpha[ix[j]] : 1.0;
     const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
-    const bool live = rho > eps;
+    const bool live = rho > eps && j < end;  // a lane past the run adds exact zeros
     const double inv = live ? 1.0 / rho : 0.0;
     const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
     const double c = dx * ux + dy * uy + dz * uz;
@@ -300,15 +311,16 @@ template <bool Grad, bool Blend>
   double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
   double g30 = 0, g31 = 0, g32 = 0, g40 = 0, g41 = 0, g42 = 0, g50 = 0, g51 = 0, g52 = 0;
   double h0 = 0, h1 = 0, h2 = 0;
+  const std::size_t lanes_end = whole_lanes_end(begin, end);
 #pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
                                g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
-  for (std::size_t j = begin; j < end; ++j) {
+  for (std::size_t j = begin; j < lanes_end; ++j) {
     const double rx = fc.cx[j] - x0, ry = fc.cy[j] - x1, rz = fc.cz[j] - x2;
     const double w0 = fc.w0[j], sx = fc.sx[j], sy = fc.sy[j], sz = fc.sz[j];
     const double c00 = fc.c00[j], c11 = fc.c11[j], c22 = fc.c22[j];
     const double c01 = fc.c01[j], c02 = fc.c02[j], c12 = fc.c12[j];
     const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
-    const bool live = rho > eps;
+    const bool live = rho > eps && j < end;  // a lane past the run adds exact zeros
     const double inv = live ? 1.0 / rho : 0.0;
     const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
     const double W = w0 + sx * ux + sy * uy + sz * uz;
@@ -660,8 +672,8 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
     }
   for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
-  for (auto* v : {&src.px, &src.py, &src.pz, &src.vx, &src.vy, &src.vz}) v->resize(sources);
-  src.ix.resize(sources);
+  for (auto* v : {&src.px, &src.py, &src.pz, &src.vx, &src.vy, &src.vz}) v->assign(sources + kLanes, 0.0);
+  src.ix.assign(sources + kLanes, 0);
   for (std::size_t s = 0; s < sprouts.size(); ++s)
     for (std::size_t mask = 0; mask < images; ++mask) {
       source(s, mask, xi, vi);
@@ -736,7 +748,7 @@ void SproutStressField::Impl::build_aggregates() {
   for (std::size_t c = 0; c < cells.size(); ++c)
     nonempty_before[c + 1] = nonempty_before[c] + (cells[c].count > 0 ? 1u : 0u);
   if (far_m > 1) return;
-  lin.resize(cells.size());
+  lin.resize(cells.size() + kLanes);
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const CellAggregate& agg = cells[c];
     if (agg.count == 0) continue;
@@ -850,8 +862,8 @@ void SproutStressField::Impl::blended_row(const Vec3& x, bool with_gradient, std
   const double open = params.far_field_opening * h;
   const double blend = params.far_field_blend * h;
   thread_local RowBlend wb;
-  if (wb.alpha.size() < static_cast<std::size_t>(n[0]))
-    for (auto* v : {&wb.alpha, &wb.gx, &wb.gy, &wb.gz}) v->assign(n[0], 0.0);
+  if (wb.alpha.size() < static_cast<std::size_t>(n[0]) + kLanes)
+    for (auto* v : {&wb.alpha, &wb.gx, &wb.gy, &wb.gz}) v->assign(n[0] + kLanes, 0.0);
   int e0 = t1 + 1, e1 = t0 - 1, m0 = t1 + 1, m1 = t0 - 1;
   for (int ix = t0; ix <= t1; ++ix) {
     const Vec3 offset = x - cell_centre(ix, iy, iz);
