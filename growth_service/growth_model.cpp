@@ -473,7 +473,7 @@ void GrowthModel::recompute_geometry() {
   // are the same bits on any number of threads.
   std::vector<std::uint32_t> crossing;
   for (std::uint32_t s = 0; s < net_.segments.size(); ++s)
-    if (net_.length(s) > 0 && !within_one_element(s)) crossing.push_back(s);
+    if (!within_one_element(s) && net_.length(s) > 0) crossing.push_back(s);  // the cheap test first
   std::vector<TraceResult> traces(crossing.size());
   const auto traced = std::int64_t(crossing.size());
 #pragma omp parallel for schedule(dynamic, 64) num_threads(thread_count())

@@ -6,8 +6,8 @@
 // the face x = 0 clamped (all three components), the face x = 1 moved to u_x = 0.1 (10 % stretch;
 // its y and z free) in 10 equal steps, each solved by full Newton (a new tangent every iteration,
 // no line search needed, relative residual 1e-12 and displacement 1e-12). Printed per step: the
-// Newton iterations and the reaction force (the x-sum of the internal forces on the pulled face),
-// to 13 and 17 digits; then the times on one thread (wall and CPU) split into assembly, factorisation
+// Newton iterations, the relative residual Newton ended on, and the reaction force (the x-sum of
+// the internal forces on the pulled face) to 13 and 17 digits; then the times on one thread (wall and CPU) split into assembly, factorisation
 // and solve, and how many factorisations the linear solver made (AUTO keeps one as the
 // preconditioner of conjugate gradients while it serves: linear_solver.hpp; each Newton
 // iteration's CG stops at its inexact-Newton forcing term: newton_solver.hpp).
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   std::printf("Krylov forcing %g (0 = every Krylov solve to %g)\n\n", forcing, kKrylovTolerance);
   // The 17-digit column compares solvers beyond the 13 printed digits, which can flip at a
   // rounding edge on a change of 1e-16.
-  std::printf("| step | stretch | Newton its | reaction force | to 17 digits |\n|---|---|---|---|---|\n");
+  std::printf("| step | stretch | Newton its | final ‖R‖/‖R0‖ | reaction force | to 17 digits |\n|---|---|---|---|---|---|\n");
 
   Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.size());
   NewtonSolver newton(p.solver.newton, linear);
@@ -121,7 +121,8 @@ int main(int argc, char** argv) {
     const auto residual = assembly.evaluate(problem.full(x, load), load, false).residual;
     double reaction = 0;
     for (auto node : pulled) reaction += residual(3 * node);
-    std::printf("| %d | %.2f | %d | %.12e | %.16e |\n", k, kStretch * load, r.iterations, reaction, reaction);
+    std::printf("| %d | %.2f | %d | %.1e | %.12e | %.16e |\n", k, kStretch * load, r.iterations,
+                r.residual_norms.empty() ? 0.0 : r.residual_norms.back(), reaction, reaction);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
