@@ -153,80 +153,107 @@ inline std::size_t whole_lanes_end(std::size_t begin, std::size_t end) {
 
 // Per-cell blend weights of one row of cells, indexed by the cell's x index: α (the exact sum's
 // share; 1 − α is the aggregate's) and ∂α/∂x. Cells outside the blend shell have α ∈ {0, 1}
-// and ∇α = 0. See Impl::blended_row.
+// and ∇α = 0. See Impl::blended_row. The same per source of the row's exact run (sa, sgx, ...,
+// indexed from the run's first source): the exact loop then loads them in order instead of
+// gathering them through each source's cell, which GCC does with scalar loads.
 struct RowBlend {
   std::vector<double> alpha, gx, gy, gz;
+  std::vector<double> sa, sgx, sgy, sgz;
 };
 
-// Exact sum over sources [begin, end): the hot loop. Written as plain scalar code with one
-// accumulator per component so the compiler vectorises it; the order of the additions is fixed
-// by the binary, so a point's result does not depend on threads.
-// With Weighted, each source counts with its cell's blend weight α (RowBlend): σ += α K, and
-// in the R-gradient ∂(αK)/∂R = α ∂K/∂R − K ∇α (∂α/∂R = −∇α as R = x_s − x). That sums a row's
-// exact and blended cells in one run instead of one run per blended cell.
-template <bool Grad, bool Weighted, class Law>
-[[gnu::always_inline]] inline void near_run(const SourceArrays& src, std::size_t begin, std::size_t end, const Vec3& x,
-              const RadialLaw& rad, const Law& law, const RowBlend* wb, NearSums& out) {
-  const double x0 = x[0], x1 = x[1], x2 = x[2];
-  const double* px = src.px.data();
-  const double* py = src.py.data();
-  const double* pz = src.pz.data();
-  const double* vx = src.vx.data();
-  const double* vy = src.vy.data();
-  const double* vz = src.vz.data();
-  const std::int32_t* ix = src.ix.data();
+// A run's pair terms, one entry per source (or far cell) from the run's start, padded to whole
+// vectors: û, the stress weight G (σ_ij = Σ G u_i u_j) and the R-gradient's A and B
+// (∂σ_ij/∂R_k = Σ u_i u_j A_k + δ_ik B u_j + δ_jk B u_i, i.e. NearSums' g and h). The terms and
+// their sums are two loops: in one, the 27 accumulators and the terms' temporaries need more
+// vector registers than AVX-512 has, and the spills took a third of the loop's time (perf).
+// Each term and each accumulator's sequence of additions is the same as in one loop.
+class PairTerms {
+ public:
+  enum Field { kUx, kUy, kUz, kG, kA0, kA1, kA2, kB, kFields };
+  std::size_t fill = 0;  // terms waiting to be summed, a whole number of vectors
+
+  // Where a run writes its `lanes` terms, each field's first slot.
+  struct Slots {
+    double *ux, *uy, *uz, *G, *A0, *A1, *A2, *B;
+  };
+  Slots append(std::size_t lanes) {
+    reserve_more(lanes);
+    const Slots slots{field(kUx) + fill, field(kUy) + fill, field(kUz) + fill, field(kG) + fill,
+                      field(kA0) + fill, field(kA1) + fill, field(kA2) + fill, field(kB) + fill};
+    fill += lanes;
+    return slots;
+  }
+
+  double* field(Field f) { return base_ + f * capacity_; }
+  const double* field(Field f) const { return base_ + f * capacity_; }
+  // Room for `lanes` more terms past fill; the waiting ones are kept.
+  void reserve_more(std::size_t lanes) {
+    if (fill + lanes <= capacity_) return;
+    const std::size_t cap = (std::max(2 * capacity_, fill + lanes) + kLanes - 1) / kLanes * kLanes;
+    std::vector<double> storage(kFields * cap + kLanes);
+    // 64-byte aligned fields: a vector of terms never straddles two cache lines.
+    const std::size_t skew = reinterpret_cast<std::uintptr_t>(storage.data()) / sizeof(double) % kLanes;
+    double* base = storage.data() + (kLanes - skew) % kLanes;
+    for (int f = 0; f < kFields; ++f)
+      std::copy(field(Field(f)), field(Field(f)) + fill, base + f * cap);
+    storage_.swap(storage);
+    base_ = base;
+    capacity_ = cap;
+  }
+
+ private:
+  std::vector<double> storage_;
+  double* base_ = nullptr;
+  std::size_t capacity_ = 0;
+};
+
+// A point's terms are summed once this many are waiting (8 fields × 512 doubles: 32 kB, in the
+// L1 cache), not after each run: the 27 sums of a run's vectors into scalars cost about as much
+// as the terms of a far run of two vectors. The chunks follow from the point's runs alone, so the
+// order of the additions does not depend on threads.
+constexpr std::size_t kTermChunk = 512;
+
+inline PairTerms& thread_terms() {
+  thread_local PairTerms terms;
+  return terms;
+}
+
+// The sums of the terms [from, fill) into out, in the order of the terms; fill goes back to from.
+template <bool Grad>
+[[gnu::always_inline]] inline void reduce_terms(PairTerms& t, std::size_t from, NearSums& out) {
+  const std::size_t lanes = t.fill - from;
+  const double* tux = t.field(PairTerms::kUx) + from;
+  const double* tuy = t.field(PairTerms::kUy) + from;
+  const double* tuz = t.field(PairTerms::kUz) + from;
+  const double* tG = t.field(PairTerms::kG) + from;
+  const double* tA0 = t.field(PairTerms::kA0) + from;
+  const double* tA1 = t.field(PairTerms::kA1) + from;
+  const double* tA2 = t.field(PairTerms::kA2) + from;
+  const double* tB = t.field(PairTerms::kB) + from;
+  t.fill = from;
   double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
   double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
   double g30 = 0, g31 = 0, g32 = 0, g40 = 0, g41 = 0, g42 = 0, g50 = 0, g51 = 0, g52 = 0;
   double h0 = 0, h1 = 0, h2 = 0;
-  const double a = rad.a, b = rad.b;
-  constexpr double eps = SproutStressField::kCoincidentRadius;
-  const std::size_t lanes_end = whole_lanes_end(begin, end);
 #pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
                                g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
-  for (std::size_t j = begin; j < lanes_end; ++j) {
-    // Eq. (7): r = x_s − x, the difference taken in double (positions are ~1e4 µm).
-    const double rx = px[j] - x0, ry = py[j] - x1, rz = pz[j] - x2;
-    const double dx = vx[j], dy = vy[j], dz = vz[j];
-    const double wj = Weighted ? wb->alpha[ix[j]] : 1.0;
-    const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
-    const bool live = rho > eps && j < end;  // a lane past the run adds exact zeros
-    const double inv = live ? 1.0 / rho : 0.0;
-    const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
-    const double c = dx * ux + dy * uy + dz * uz;
-    double w, dw;
-    law.eval(c, w, dw);
-    const double e = exp_clamped(-b * rho);
-    double T, dT;
-    rad.taper(rho, T, dT);
-    const double f = live ? a * e * T : 0.0;  // Eq. (8) radial factor with the taper
-    const double fw = f * w;
-    const double fwa = Weighted ? fw * wj : fw;
+  for (std::size_t k = 0; k < lanes; ++k) {
+    const double ux = tux[k], uy = tuy[k], uz = tuz[k], G = tG[k];
     const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz, yz = uy * uz;
-    s0 += fwa * xx;
-    s1 += fwa * yy;
-    s2 += fwa * zz;
-    s3 += fwa * xy;
-    s4 += fwa * xz;
-    s5 += fwa * yz;
+    s0 += G * xx;
+    s1 += G * yy;
+    s2 += G * zz;
+    s3 += G * xy;
+    s4 += G * xz;
+    s5 += G * yz;
     if constexpr (Grad) {
-      const double fp = live ? a * e * (dT - b * T) : 0.0;  // d(a e^(−bρ) T)/dρ
-      double cu = fp * w - 2.0 * fw * inv - f * dw * c * inv;
-      double cv = f * dw * inv;
-      if constexpr (Weighted) cu *= wj, cv *= wj;
-      double A0 = cu * ux + cv * dx, A1 = cu * uy + cv * dy, A2 = cu * uz + cv * dz;
-      if constexpr (Weighted) {
-        A0 -= fw * wb->gx[ix[j]];
-        A1 -= fw * wb->gy[ix[j]];
-        A2 -= fw * wb->gz[ix[j]];
-      }
+      const double A0 = tA0[k], A1 = tA1[k], A2 = tA2[k], B = tB[k];
       g00 += xx * A0; g01 += xx * A1; g02 += xx * A2;
       g10 += yy * A0; g11 += yy * A1; g12 += yy * A2;
       g20 += zz * A0; g21 += zz * A1; g22 += zz * A2;
       g30 += xy * A0; g31 += xy * A1; g32 += xy * A2;
       g40 += xz * A0; g41 += xz * A1; g42 += xz * A2;
       g50 += yz * A0; g51 += yz * A1; g52 += yz * A2;
-      const double B = fwa * inv;
       h0 += B * ux;
       h1 += B * uy;
       h2 += B * uz;
@@ -244,6 +271,67 @@ template <bool Grad, bool Weighted, class Law>
   }
 }
 
+// Exact sum over sources [begin, end): the hot loop. Written as plain scalar code so the
+// compiler vectorises it; the order of the additions is fixed by the binary, so a point's result
+// does not depend on threads.
+// With Weighted, each source counts with its cell's blend weight α (RowBlend): σ += α K, and
+// in the R-gradient ∂(αK)/∂R = α ∂K/∂R − K ∇α (∂α/∂R = −∇α as R = x_s − x). That sums a row's
+// exact and blended cells in one run instead of one run per blended cell.
+template <bool Grad, bool Weighted, class Law>
+[[gnu::always_inline]] inline void near_run(const SourceArrays& src, std::size_t begin, std::size_t end, const Vec3& x,
+              const RadialLaw& rad, const Law& law, const RowBlend* wb, PairTerms& t) {
+  const double x0 = x[0], x1 = x[1], x2 = x[2];
+  const double* px = src.px.data() + begin;
+  const double* py = src.py.data() + begin;
+  const double* pz = src.pz.data() + begin;
+  const double* vx = src.vx.data() + begin;
+  const double* vy = src.vy.data() + begin;
+  const double* vz = src.vz.data() + begin;
+  const double* sa = Weighted ? wb->sa.data() : nullptr;
+  const double* sgx = Weighted ? wb->sgx.data() : nullptr;
+  const double* sgy = Weighted ? wb->sgy.data() : nullptr;
+  const double* sgz = Weighted ? wb->sgz.data() : nullptr;
+  const double a = rad.a, b = rad.b;
+  constexpr double eps = SproutStressField::kCoincidentRadius;
+  const std::size_t count = end - begin;
+  const std::size_t lanes = whole_lanes_end(begin, end) - begin;
+  const PairTerms::Slots o = t.append(lanes);
+#pragma omp simd
+  for (std::size_t k = 0; k < lanes; ++k) {
+    // Eq. (7): r = x_s − x, the difference taken in double (positions are ~1e4 µm).
+    const double rx = px[k] - x0, ry = py[k] - x1, rz = pz[k] - x2;
+    const double dx = vx[k], dy = vy[k], dz = vz[k];
+    const double wj = Weighted ? sa[k] : 1.0;
+    const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
+    const bool live = rho > eps && k < count;  // a lane past the run adds exact zeros
+    const double inv = live ? 1.0 / rho : 0.0;
+    const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
+    const double c = dx * ux + dy * uy + dz * uz;
+    double w, dw;
+    law.eval(c, w, dw);
+    const double e = exp_clamped(-b * rho);
+    double T, dT;
+    rad.taper(rho, T, dT);
+    const double f = live ? a * e * T : 0.0;  // Eq. (8) radial factor with the taper
+    const double fw = f * w;
+    const double fwa = Weighted ? fw * wj : fw;
+    o.ux[k] = ux, o.uy[k] = uy, o.uz[k] = uz, o.G[k] = fwa;
+    if constexpr (Grad) {
+      const double fp = live ? a * e * (dT - b * T) : 0.0;  // d(a e^(−bρ) T)/dρ
+      double cu = fp * w - 2.0 * fw * inv - f * dw * c * inv;
+      double cv = f * dw * inv;
+      if constexpr (Weighted) cu *= wj, cv *= wj;
+      double A0 = cu * ux + cv * dx, A1 = cu * uy + cv * dy, A2 = cu * uz + cv * dz;
+      if constexpr (Weighted) {
+        A0 -= fw * sgx[k];
+        A1 -= fw * sgy[k];
+        A2 -= fw * sgz[k];
+      }
+      o.A0[k] = A0, o.A1[k] = A1, o.A2[k] = A2, o.B[k] = fwa * inv;
+    }
+  }
+}
+
 // The law is a template parameter so the loop is specialised and vectorised per N. The x86-64
 // build also gets AVX-512 and AVX2/FMA clones chosen at load time (AVX2 2× faster than SSE2;
 // AVX-512 another 1.7× on the exact sum here); each point's sum is then the same on every
@@ -258,14 +346,14 @@ template <bool Grad, bool Weighted, class Law>
 template <bool Grad>
 ANGIO_KERNEL_CLONES void near_dispatch(const SourceArrays& src, std::size_t begin, std::size_t end,
                                        const Vec3& x, const RadialLaw& rad, int integer_m,
-                                       double pow_m, NearSums& out) {
+                                       double pow_m, PairTerms& t) {
   switch (integer_m) {
-    case 0: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<0>{}, nullptr, out);
-    case 1: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<1>{}, nullptr, out);
-    case 2: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<2>{}, nullptr, out);
-    case 3: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<3>{}, nullptr, out);
-    case 4: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<4>{}, nullptr, out);
-    default: return near_run<Grad, false>(src, begin, end, x, rad, PowLaw{pow_m}, nullptr, out);
+    case 0: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<0>{}, nullptr, t);
+    case 1: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<1>{}, nullptr, t);
+    case 2: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<2>{}, nullptr, t);
+    case 3: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<3>{}, nullptr, t);
+    case 4: return near_run<Grad, false>(src, begin, end, x, rad, IntegerLaw<4>{}, nullptr, t);
+    default: return near_run<Grad, false>(src, begin, end, x, rad, PowLaw{pow_m}, nullptr, t);
   }
 }
 
@@ -273,14 +361,14 @@ ANGIO_KERNEL_CLONES void near_dispatch(const SourceArrays& src, std::size_t begi
 template <bool Grad>
 ANGIO_KERNEL_CLONES void weighted_dispatch(const SourceArrays& src, std::size_t begin, std::size_t end,
                                            const Vec3& x, const RadialLaw& rad, int integer_m,
-                                           double pow_m, const RowBlend& wb, NearSums& out) {
+                                           double pow_m, const RowBlend& wb, PairTerms& t) {
   switch (integer_m) {
-    case 0: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<0>{}, &wb, out);
-    case 1: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<1>{}, &wb, out);
-    case 2: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<2>{}, &wb, out);
-    case 3: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<3>{}, &wb, out);
-    case 4: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<4>{}, &wb, out);
-    default: return near_run<Grad, true>(src, begin, end, x, rad, PowLaw{pow_m}, &wb, out);
+    case 0: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<0>{}, &wb, t);
+    case 1: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<1>{}, &wb, t);
+    case 2: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<2>{}, &wb, t);
+    case 3: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<3>{}, &wb, t);
+    case 4: return near_run<Grad, true>(src, begin, end, x, rad, IntegerLaw<4>{}, &wb, t);
+    default: return near_run<Grad, true>(src, begin, end, x, rad, PowLaw{pow_m}, &wb, t);
   }
 }
 
@@ -303,24 +391,36 @@ struct LinearCells {
 template <bool Grad, bool Blend>
 [[gnu::always_inline]] inline void far_run(const LinearCells& fc, std::size_t begin,
                                            std::size_t end, const Vec3& x, const RadialLaw& rad,
-                                           const RowBlend* wb, std::size_t row, NearSums& out) {
+                                           const RowBlend* wb, std::size_t row, PairTerms& t) {
   const double x0 = x[0], x1 = x[1], x2 = x[2];
   const double a = rad.a, b = rad.b;
   constexpr double eps = SproutStressField::kCoincidentRadius;
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
-  double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
-  double g30 = 0, g31 = 0, g32 = 0, g40 = 0, g41 = 0, g42 = 0, g50 = 0, g51 = 0, g52 = 0;
-  double h0 = 0, h1 = 0, h2 = 0;
-  const std::size_t lanes_end = whole_lanes_end(begin, end);
-#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, g00, g01, g02, g10, g11, g12, g20, g21, \
-                               g22, g30, g31, g32, g40, g41, g42, g50, g51, g52, h0, h1, h2)
-  for (std::size_t j = begin; j < lanes_end; ++j) {
-    const double rx = fc.cx[j] - x0, ry = fc.cy[j] - x1, rz = fc.cz[j] - x2;
-    const double w0 = fc.w0[j], sx = fc.sx[j], sy = fc.sy[j], sz = fc.sz[j];
-    const double c00 = fc.c00[j], c11 = fc.c11[j], c22 = fc.c22[j];
-    const double c01 = fc.c01[j], c02 = fc.c02[j], c12 = fc.c12[j];
+  const std::size_t count = end - begin;
+  const std::size_t lanes = whole_lanes_end(begin, end) - begin;
+  const PairTerms::Slots o = t.append(lanes);
+  const double* fcx = fc.cx.data() + begin;
+  const double* fcy = fc.cy.data() + begin;
+  const double* fcz = fc.cz.data() + begin;
+  const double* fw0 = fc.w0.data() + begin;
+  const double* fsx = fc.sx.data() + begin;
+  const double* fsy = fc.sy.data() + begin;
+  const double* fsz = fc.sz.data() + begin;
+  const double* f00 = fc.c00.data() + begin;
+  const double* f11 = fc.c11.data() + begin;
+  const double* f22 = fc.c22.data() + begin;
+  const double* f01 = fc.c01.data() + begin;
+  const double* f02 = fc.c02.data() + begin;
+  const double* f12 = fc.c12.data() + begin;
+  const double* ftr = fc.tr.data() + begin;
+  const std::size_t off = begin - row;  // the blend weights are indexed by the row's x index
+#pragma omp simd
+  for (std::size_t k = 0; k < lanes; ++k) {
+    const double rx = fcx[k] - x0, ry = fcy[k] - x1, rz = fcz[k] - x2;
+    const double w0 = fw0[k], sx = fsx[k], sy = fsy[k], sz = fsz[k];
+    const double c00 = f00[k], c11 = f11[k], c22 = f22[k];
+    const double c01 = f01[k], c02 = f02[k], c12 = f12[k];
     const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);
-    const bool live = rho > eps && j < end;  // a lane past the run adds exact zeros
+    const bool live = rho > eps && k < count;  // a lane past the run adds exact zeros
     const double inv = live ? 1.0 / rho : 0.0;
     const double ux = rx * inv, uy = ry * inv, uz = rz * inv;
     const double W = w0 + sx * ux + sy * uy + sz * uz;
@@ -328,20 +428,14 @@ template <bool Grad, bool Blend>
     const double Cy = c01 * ux + c11 * uy + c12 * uz;
     const double Cz = c02 * ux + c12 * uy + c22 * uz;
     const double q = ux * Cx + uy * Cy + uz * Cz;
-    const double tq = fc.tr[j] - q;
+    const double tq = ftr[k] - q;
     const double eE = exp_clamped(-b * rho + 0.5 * b * b * q - 0.5 * b * inv * tq);
     double T, dT;
     rad.taper(rho, T, dT);
     const double G0 = live ? a * T * W * eE : 0.0;
-    const double beta = Blend ? 1.0 - wb->alpha[j - row] : 1.0;
+    const double beta = Blend ? 1.0 - wb->alpha[off + k] : 1.0;
     const double G = beta * G0;
-    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, xy = ux * uy, xz = ux * uz, yz = uy * uz;
-    s0 += G * xx;
-    s1 += G * yy;
-    s2 += G * zz;
-    s3 += G * xy;
-    s4 += G * xz;
-    s5 += G * yz;
+    o.ux[k] = ux, o.uy[k] = uy, o.uz[k] = uz, o.G[k] = G;
     if constexpr (Grad) {
       // dG/dR = a e^E [dT W û + T W dE + T P∇W/ρ], dE = −b û + (b²/2 + b/2ρ) dq + b (t−q)/(2ρ²) û,
       // dq = 2 (Ĉû − q û)/ρ, ∇W = s. Then ∂σ_ij/∂R_k = u_i u_j (dG_k − 2G u_k/ρ) + G/ρ (δ_ik u_j + δ_jk u_i).
@@ -357,46 +451,52 @@ template <bool Grad, bool Blend>
       double A1 = cu * uy + cc * Cy + cs * sy;
       double A2 = cu * uz + cc * Cz + cs * sz;
       if constexpr (Blend) {
-        A0 += G0 * wb->gx[j - row];
-        A1 += G0 * wb->gy[j - row];
-        A2 += G0 * wb->gz[j - row];
+        A0 += G0 * wb->gx[off + k];
+        A1 += G0 * wb->gy[off + k];
+        A2 += G0 * wb->gz[off + k];
       }
-      g00 += xx * A0; g01 += xx * A1; g02 += xx * A2;
-      g10 += yy * A0; g11 += yy * A1; g12 += yy * A2;
-      g20 += zz * A0; g21 += zz * A1; g22 += zz * A2;
-      g30 += xy * A0; g31 += xy * A1; g32 += xy * A2;
-      g40 += xz * A0; g41 += xz * A1; g42 += xz * A2;
-      g50 += yz * A0; g51 += yz * A1; g52 += yz * A2;
-      const double B = G * inv;
-      h0 += B * ux;
-      h1 += B * uy;
-      h2 += B * uz;
+      o.A0[k] = A0, o.A1[k] = A1, o.A2[k] = A2, o.B[k] = G * inv;
     }
-  }
-  const double sums[6] = {s0, s1, s2, s3, s4, s5};
-  for (int i = 0; i < 6; ++i) out.s[i] += sums[i];
-  if constexpr (Grad) {
-    const double g[18] = {g00, g01, g02, g10, g11, g12, g20, g21, g22,
-                          g30, g31, g32, g40, g41, g42, g50, g51, g52};
-    for (int i = 0; i < 18; ++i) out.g[i] += g[i];
-    out.h[0] += h0;
-    out.h[1] += h1;
-    out.h[2] += h2;
   }
 }
 
 template <bool Grad>
 ANGIO_KERNEL_CLONES void far_dispatch(const LinearCells& fc, std::size_t begin, std::size_t end,
-                                      const Vec3& x, const RadialLaw& rad, NearSums& out) {
-  far_run<Grad, false>(fc, begin, end, x, rad, nullptr, 0, out);
+                                      const Vec3& x, const RadialLaw& rad, PairTerms& t) {
+  far_run<Grad, false>(fc, begin, end, x, rad, nullptr, 0, t);
 }
 
 template <bool Grad>
 ANGIO_KERNEL_CLONES void blended_far_dispatch(const LinearCells& fc, std::size_t begin, std::size_t end,
                                               const Vec3& x, const RadialLaw& rad, const RowBlend& wb,
-                                              std::size_t row, NearSums& out) {
-  far_run<Grad, true>(fc, begin, end, x, rad, &wb, row, out);
+                                              std::size_t row, PairTerms& t) {
+  far_run<Grad, true>(fc, begin, end, x, rad, &wb, row, t);
 }
+
+// The waiting terms [from, fill) summed into out (reduce_terms).
+template <bool Grad>
+ANGIO_KERNEL_CLONES void reduce_dispatch(PairTerms& t, std::size_t from, NearSums& out) {
+  reduce_terms<Grad>(t, from, out);
+}
+
+inline void reduce(PairTerms& t, std::size_t from, NearSums& out, bool with_gradient) {
+  with_gradient ? reduce_dispatch<true>(t, from, out) : reduce_dispatch<false>(t, from, out);
+}
+
+// A point's waiting terms and the sums they go to: every run appends its terms, settle() sums
+// them once a chunk is waiting, finish() the rest.
+struct PointSums {
+  PairTerms& terms;
+  bool with_gradient;
+  NearSums sums;
+  void settle() {
+    if (terms.fill >= kTermChunk) reduce(terms, 0, sums, with_gradient);
+  }
+  const NearSums& finish() {
+    reduce(terms, 0, sums, with_gradient);
+    return sums;
+  }
+};
 
 // σ and ∂σ/∂x in their final form; far-field and blended cells add here.
 struct Accum {
@@ -546,24 +646,26 @@ struct SproutStressField::Impl {
   void build_aggregates();
   StressSample evaluate_point(const Vec3& x, bool with_gradient) const;
 
+  // Appends the terms of sources [begin, end) to `terms`.
   template <bool Grad>
-  void near(std::size_t begin, std::size_t end, const Vec3& x, NearSums& out) const;
+  void near(std::size_t begin, std::size_t end, const Vec3& x, PairTerms& terms) const;
   void far_cell(const CellAggregate& cell, const Vec3& x, bool with_gradient, Accum& out) const;
   // Cells [c0, c1) of one row by their aggregates.
   void far_cells(std::size_t c0, std::size_t c1, const Vec3& x, bool with_gradient,
-                 NearSums& sums, Accum& acc) const;
+                 PointSums& sums, Accum& acc) const;
   bool axis_range(int axis, double centre, double radius, int& i0, int& i1) const;
   // One row of cells [x0, x1] with the linear aggregates; [t0, t1] the cells that may be within
   // the exact zone or its blend shell.
   void blended_row(const Vec3& x, bool with_gradient, std::size_t row, int x0, int x1, int t0,
-                   int t1, int iy, int iz, std::uint64_t& pairs, NearSums& exact,
-                   NearSums& aggregate) const;
+                   int t1, int iy, int iz, std::uint64_t& pairs, PointSums& sums) const;
+  void spread_weights(RowBlend& wb, std::size_t b, std::size_t e, std::size_t row, int e0, int e1,
+                      bool with_gradient) const;
 };
 
 template <bool Grad>
 void SproutStressField::Impl::near(std::size_t begin, std::size_t end, const Vec3& x,
-                                   NearSums& out) const {
-  near_dispatch<Grad>(src, begin, end, x, radial, integer_m, pow_m, out);
+                                   PairTerms& terms) const {
+  near_dispatch<Grad>(src, begin, end, x, radial, integer_m, pow_m, terms);
 }
 
 void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
@@ -774,10 +876,11 @@ void SproutStressField::Impl::build_aggregates() {
 }
 
 void SproutStressField::Impl::far_cells(std::size_t c0, std::size_t c1, const Vec3& x,
-                                        bool with_gradient, NearSums& sums, Accum& acc) const {
+                                        bool with_gradient, PointSums& sums, Accum& acc) const {
   if (far_m <= 1) {
-    with_gradient ? far_dispatch<true>(lin, c0, c1, x, radial, sums)
-                  : far_dispatch<false>(lin, c0, c1, x, radial, sums);
+    with_gradient ? far_dispatch<true>(lin, c0, c1, x, radial, sums.terms)
+                  : far_dispatch<false>(lin, c0, c1, x, radial, sums.terms);
+    sums.settle();
     return;
   }
   for (std::size_t c = c0; c < c1; ++c)
@@ -857,19 +960,22 @@ bool SproutStressField::Impl::axis_range(int axis, double centre, double radius,
 // in the gradient), summed per row.
 void SproutStressField::Impl::blended_row(const Vec3& x, bool with_gradient, std::size_t row, int x0,
                                           int x1, int t0, int t1, int iy, int iz,
-                                          std::uint64_t& pairs, NearSums& exact,
-                                          NearSums& aggregate) const {
+                                          std::uint64_t& pairs, PointSums& sums) const {
   const double open = params.far_field_opening * h;
   const double blend = params.far_field_blend * h;
   thread_local RowBlend wb;
   if (wb.alpha.size() < static_cast<std::size_t>(n[0]) + kLanes)
     for (auto* v : {&wb.alpha, &wb.gx, &wb.gy, &wb.gz}) v->assign(n[0] + kLanes, 0.0);
+  PairTerms& terms = sums.terms;
   int e0 = t1 + 1, e1 = t0 - 1, m0 = t1 + 1, m1 = t0 - 1;
+  // x minus the cell centre, in scalars: the y and z parts are the row's. (As an Eigen vector
+  // built per cell, its halves went through the stack and stalled the loads: 14 % of the loop.)
+  const double oy = x[1] - (lo[1] + h * (iy + 0.5)), oz = x[2] - (lo[2] + h * (iz + 0.5));
+  const double dyz2 = oy * oy + oz * oz;
   for (int ix = t0; ix <= t1; ++ix) {
-    const Vec3 offset = x - cell_centre(ix, iy, iz);
-    const double d2 = offset.squaredNorm();
-    double alpha = 0;
-    Vec3 grad = Vec3::Zero();
+    const double ox = x[0] - (lo[0] + h * (ix + 0.5));
+    const double d2 = ox * ox + dyz2;
+    double alpha = 0, gx = 0, gy = 0, gz = 0;
     if (d2 <= open * open) {
       alpha = 1;
       m0 = std::min(m0, ix), m1 = std::max(m1, ix);
@@ -877,21 +983,23 @@ void SproutStressField::Impl::blended_row(const Vec3& x, bool with_gradient, std
       const double d = std::sqrt(d2);
       const double sb = (d - open) / blend;
       alpha = 1.0 - sb * sb * (3.0 - 2.0 * sb);
-      grad = (-6.0 * sb * (1.0 - sb) / blend / d) * offset;  // dα/dd · ∂d/∂x
+      const double slope = -6.0 * sb * (1.0 - sb) / blend / d;  // dα/dd / d: ∂d/∂x = offset/d
+      gx = slope * ox, gy = slope * oy, gz = slope * oz;
     }
-    wb.alpha[ix] = alpha, wb.gx[ix] = grad[0], wb.gy[ix] = grad[1], wb.gz[ix] = grad[2];
+    wb.alpha[ix] = alpha, wb.gx[ix] = gx, wb.gy[ix] = gy, wb.gz[ix] = gz;
     if (alpha > 0) e0 = std::min(e0, ix), e1 = std::max(e1, ix);
   }
   auto far_run_cells = [&](int b, int e, bool weighted) {  // cells [b, e) of the row
     if (e <= b) return;
     pairs += nonempty_before[row + e] - nonempty_before[row + b];
     if (!weighted) {
-      with_gradient ? far_dispatch<true>(lin, row + b, row + e, x, radial, aggregate)
-                    : far_dispatch<false>(lin, row + b, row + e, x, radial, aggregate);
-      return;
+      with_gradient ? far_dispatch<true>(lin, row + b, row + e, x, radial, terms)
+                    : far_dispatch<false>(lin, row + b, row + e, x, radial, terms);
+    } else {
+      with_gradient ? blended_far_dispatch<true>(lin, row + b, row + e, x, radial, wb, row, terms)
+                    : blended_far_dispatch<false>(lin, row + b, row + e, x, radial, wb, row, terms);
     }
-    with_gradient ? blended_far_dispatch<true>(lin, row + b, row + e, x, radial, wb, row, aggregate)
-                  : blended_far_dispatch<false>(lin, row + b, row + e, x, radial, wb, row, aggregate);
+    sums.settle();
   };
   if (e1 < e0) return far_run_cells(x0, x1 + 1, false);  // the row passes outside the shell
   far_run_cells(x0, e0, false);
@@ -905,8 +1013,30 @@ void SproutStressField::Impl::blended_row(const Vec3& x, bool with_gradient, std
   const std::size_t b = cell_start[row + e0], e = cell_start[row + e1 + 1];
   if (b == e) return;
   pairs += e - b;
-  with_gradient ? weighted_dispatch<true>(src, b, e, x, radial, integer_m, pow_m, wb, exact)
-                : weighted_dispatch<false>(src, b, e, x, radial, integer_m, pow_m, wb, exact);
+  spread_weights(wb, b, e, row, e0, e1, with_gradient);
+  with_gradient ? weighted_dispatch<true>(src, b, e, x, radial, integer_m, pow_m, wb, terms)
+                : weighted_dispatch<false>(src, b, e, x, radial, integer_m, pow_m, wb, terms);
+  sums.settle();
+}
+
+// The cells' blend weights of cells [e0, e1] copied to each of their sources [b, e).
+void SproutStressField::Impl::spread_weights(RowBlend& wb, std::size_t b, std::size_t e,
+                                             std::size_t row, int e0, int e1,
+                                             bool with_gradient) const {
+  const std::size_t lanes = whole_lanes_end(b, e) - b;
+  if (wb.sa.size() < lanes)
+    for (auto* v : {&wb.sa, &wb.sgx, &wb.sgy, &wb.sgz}) v->resize(lanes);
+  // One field at a time, a constant per cell: vector stores (interleaved, the four fields' scalar
+  // stores were a third of evaluate_point's samples).
+  auto spread = [&](const std::vector<double>& per_cell, std::vector<double>& per_source) {
+    for (int ix = e0; ix <= e1; ++ix)
+      std::fill(per_source.begin() + (cell_start[row + ix] - b),
+                per_source.begin() + (cell_start[row + ix + 1] - b), per_cell[ix]);
+  };
+  spread(wb.alpha, wb.sa);
+  if (with_gradient) spread(wb.gx, wb.sgx), spread(wb.gy, wb.sgy), spread(wb.gz, wb.sgz);
+  // The lanes past the run count zero whatever their weights; keep them finite.
+  for (std::size_t k = e - b; k < lanes; ++k) wb.sa[k] = wb.sgx[k] = wb.sgy[k] = wb.sgz[k] = 0.0;
 }
 
 StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gradient) const {
@@ -919,16 +1049,18 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
   const double open = params.far_field_opening * h;
   const double blend = params.far_field_blend * h;  // width of the transition shell
 
-  NearSums near_sums, far_sums;
+  PointSums sums{thread_terms(), with_gradient, {}};
+  sums.terms.fill = 0;
   Accum acc;
   std::uint64_t pairs = 0;
-  auto run = [&](std::size_t b, std::size_t e, NearSums& into) {
-    if (b == e) return;
+  auto append = [&](std::size_t b, std::size_t e) {
     pairs += e - b;
-    if (with_gradient)
-      near<true>(b, e, x, into);
-    else
-      near<false>(b, e, x, into);
+    with_gradient ? near<true>(b, e, x, sums.terms) : near<false>(b, e, x, sums.terms);
+  };
+  auto run = [&](std::size_t b, std::size_t e) {
+    if (b == e) return;
+    append(b, e);
+    sums.settle();
   };
   auto slab_distance = [&](int axis, int i) {
     const double s0 = lo[axis] + h * i, s1 = s0 + h;
@@ -948,7 +1080,7 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
       int x0, x1;
       if (!axis_range(0, x[0], rx, x0, x1)) continue;
       if (!far) {  // one contiguous run of sources for the whole row
-        run(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1], near_sums);
+        run(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1]);
         continue;
       }
       // Along a row the distance to the cell centres is convex, so the cells fall into runs:
@@ -957,7 +1089,7 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
       auto far_run_cells = [&](int b, int e) {  // cells [b, e) of this row, all far
         if (e <= b) return;
         pairs += nonempty_before[row + e] - nonempty_before[row + b];
-        far_cells(row + b, row + e, x, with_gradient, far_sums, acc);
+        far_cells(row + b, row + e, x, with_gradient, sums, acc);
       };
       // Cells whose centre is within open + blend: |x − c_x| ≤ sqrt((open + blend)² − d_yz²). Everything
       // outside that interval is far, without a per-cell test.
@@ -974,7 +1106,7 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
         if (t1 < t0) t0 = x1 + 1, t1 = x1;
       }
       if (far_m <= 1) {  // the vectorised aggregates: the whole row in at most five runs
-        blended_row(x, with_gradient, row, x0, x1, t0, t1, iy, iz, pairs, near_sums, far_sums);
+        blended_row(x, with_gradient, row, x0, x1, t0, t1, iy, iz, pairs, sums);
         continue;
       }
       far_run_cells(x0, std::min(t0, x1 + 1));
@@ -984,7 +1116,7 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
         const Vec3 offset = x - cell_centre(ix, iy, iz);
         const double d2 = offset.squaredNorm();
         if (d2 >= (open + blend) * (open + blend)) {  // the interval is padded by a cell: still far
-          run(run_begin, run_end, near_sums);
+          run(run_begin, run_end);
           run_begin = run_end = 0;
           far_run_cells(ix, ix + 1);
           continue;
@@ -994,7 +1126,7 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
           run_end = cell_start[c + 1];
           continue;
         }
-        run(run_begin, run_end, near_sums);
+        run(run_begin, run_end);
         run_begin = run_end = 0;
         if (cell_start[c] == cell_start[c + 1]) continue;
         ++pairs;
@@ -1004,12 +1136,13 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
         const double s = (d - open) / blend;
         const double alpha = 1.0 - s * s * (3.0 - 2.0 * s);
         const double dalpha = -6.0 * s * (1.0 - s) / blend;  // dα/dd
-        NearSums exact, aggregate;
+        NearSums exact;
         Accum e, f;
-        run(cell_start[c], cell_start[c + 1], exact);
+        const std::size_t from = sums.terms.fill;  // this cell's terms, summed on their own
+        append(cell_start[c], cell_start[c + 1]);
+        reduce(sums.terms, from, exact, with_gradient);
         e.add(exact, 1.0, with_gradient);
-        far_cells(c, c + 1, x, with_gradient, aggregate, f);
-        f.add(aggregate, 1.0, with_gradient);
+        far_cells(c, c + 1, x, with_gradient, sums, f);  // N/2 ≥ 2: the scalar aggregate, into f
         acc.stress += alpha * e.stress + (1.0 - alpha) * f.stress;
         if (with_gradient) {
           const Vec3 grad_alpha = dalpha * offset / d;
@@ -1018,13 +1151,12 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
             acc.grad[k] += alpha * e.grad[k] + (1.0 - alpha) * f.grad[k] + grad_alpha[k] * diff;
         }
       }
-      run(run_begin, run_end, near_sums);
+      run(run_begin, run_end);
       far_run_cells(std::max(t1 + 1, x0), x1 + 1);
     }
   }
   Accum total;
-  total.add(near_sums, 1.0, with_gradient);
-  total.add(far_sums, 1.0, with_gradient);
+  total.add(sums.finish(), 1.0, with_gradient);
   result.stress = total.stress + acc.stress;
   if (with_gradient)
     for (int k = 0; k < 3; ++k) result.gradient[k] = total.grad[k] + acc.grad[k];

@@ -134,17 +134,16 @@ bool LinearSolver::factorize(const SpMat& k, bool symmetric) {
   const std::string approx = symmetric ? "" : " (symmetric part of a non-symmetric tangent)";
   switch (kind_) {
     case LinearSolverKind::automatic:
-      // Measured (docs/mechanics.md): Eigen's LU factorises the LAC tangent 3× faster than
-      // UMFPACK on this machine's reference BLAS; UMFPACK stays as the fallback.
-      if (symmetric && k.rows() > kDirectLuEquations && factorize_krylov(k, true)) {
+      // Measured (docs/mechanics.md, "Linear solver"); UMFPACK stays as the last fallback.
+      if (symmetric && k.rows() > kDirectCholeskyEquations && factorize_krylov(k, true)) {
         return m.active = Impl::use_cg, method_ = "cg, kept cholmod", true;
       } else if (symmetric) {
         if (try_cholmod()) return m.active = Impl::use_cholmod, method_ = "cholmod", true;
         if (try_lu()) return m.active = Impl::use_lu, method_ = "eigen sparse lu (cholmod failed: not SPD)", true;
-      } else if (k.rows() > kDirectLuEquations && factorize_krylov(k, false)) {
+      } else if (factorize_krylov(k, false)) {
         return m.active = Impl::use_bicgstab, method_ = "bicgstab, kept cholmod of the symmetric part", true;
       } else if (try_lu()) {
-        return m.active = Impl::use_lu, method_ = "eigen sparse lu (non-symmetric tangent)", true;
+        return m.active = Impl::use_lu, method_ = "eigen sparse lu (symmetric part not SPD)", true;
       }
       if (try_umfpack()) return m.active = Impl::use_umfpack, method_ = "umfpack (fallback)", true;
       break;

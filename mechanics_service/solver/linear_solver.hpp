@@ -1,16 +1,16 @@
 #pragma once
 // Sparse solves of the Newton systems K δu = −R on the free dofs.
 // AUTO (chosen by measurement: docs/mechanics.md, "Linear solver"):
-//   * symmetric K with at most kDirectLuEquations unknowns: CHOLMOD (supernodal LLᵀ, its own
-//     AMD/METIS ordering choice); Eigen's SparseLU
-//     when the Cholesky factorisation fails (not positive definite); UMFPACK if that fails too.
-//   * non-symmetric K (the active stress makes it so) with at most kDirectLuEquations unknowns:
-//     Eigen's SparseLU (COLAMD), as fast there as the alternatives and bit-identical to earlier
-//     builds;
-//   * larger non-symmetric K: BiCGSTAB on K preconditioned by a CHOLMOD factorisation of the
-//     symmetric part ½(K + Kᵀ), converged to a relative residual of kKrylovTolerance (the
+//   * symmetric K (no sprouts) with at most kDirectCholeskyEquations unknowns: CHOLMOD
+//     (supernodal LLᵀ, its own AMD/METIS ordering choice); Eigen's SparseLU when the Cholesky
+//     factorisation fails (not positive definite); UMFPACK if that fails too.
+//   * non-symmetric K (the active stress makes it so), at every size: BiCGSTAB on K
+//     preconditioned by a CHOLMOD factorisation of the symmetric part ½(K + Kᵀ), converged to a
+//     relative residual of kKrylovTolerance (or the Newton solver's forcing term; the
 //     non-symmetric part is small: 3 iterations on the LAC tangents); when the symmetric part is
 //     not positive definite or BiCGSTAB does not converge, SparseLU of K (reported in method()).
+//     At 11,405 and 21,201 unknowns it is 2.5× and 15× cheaper than a LU per iteration; on the paper's mesh
+//     (2,956) the kept factorisation saves two of a steady solve's three factorisations.
 //   * larger symmetric K: conjugate gradients preconditioned by a CHOLMOD factorisation of K.
 //   In both Krylov paths the factorisation is KEPT: later tangents (the next Newton iterations,
 //   and the next solves unless forget_kept_factorisation() is called between them) are solved
@@ -31,9 +31,10 @@ namespace angio::mechanics {
 
 enum class LinearSolverKind { automatic, cholmod, umfpack, ldlt, sparse_lu, bicgstab };
 
-// AUTO's switch from SparseLU to BiCGSTAB for non-symmetric tangents, free unknowns (measured
-// crossover: equal at 2,956, BiCGSTAB 2.5× faster at 11,405 and 15× at 21,201).
-inline constexpr long kDirectLuEquations = 6000;
+// AUTO's switch, for symmetric tangents, from a CHOLMOD factorisation per Newton iteration to
+// conjugate gradients on a kept one, in free unknowns (the kept factor was measured on the 16³
+// block, 13,583 unknowns; symmetric tangents below this size are not the LAC run's).
+inline constexpr long kDirectCholeskyEquations = 6000;
 inline constexpr double kKrylovTolerance = 1e-12;  // ‖K x − b‖ / ‖b‖
 inline constexpr int kKrylovMaxIterations = 200;
 // Refactorise the kept preconditioner once a solve needs more iterations than this (measured:

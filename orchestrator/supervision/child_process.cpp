@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <fstream>
@@ -29,7 +30,7 @@ ExitStatus decode(int status) {
 }
 
 // Child side between fork and exec: only async-signal-safe calls (the parent has threads).
-[[noreturn]] void exec_child(char* const* argv, int log_fd, int error_fd, pid_t parent) {
+[[noreturn]] void exec_child(char* const* argv, char* const* envp, int log_fd, int error_fd, pid_t parent) {
   ::setpgid(0, 0);
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
@@ -43,7 +44,7 @@ ExitStatus decode(int status) {
   if (null_fd >= 0) ::dup2(null_fd, 0);
   ::dup2(log_fd, 1);
   ::dup2(log_fd, 2);
-  ::execv(argv[0], argv);
+  ::execve(argv[0], argv, envp);
   const int e = errno;
   ssize_t ignored = ::write(error_fd, &e, sizeof e);
   (void)ignored;
@@ -58,12 +59,36 @@ std::string ExitStatus::describe() const {
   return "killed by signal " + std::to_string(code) + (name ? std::string(" (SIG") + name + ")" : "");
 }
 
-ChildProcess::ChildProcess(std::vector<std::string> argv, const std::string& log_path)
+namespace {
+
+// This process's environment plus the defaults whose names it does not set, built before fork
+// (the child may not allocate).
+std::vector<std::string> child_environment(const std::vector<std::string>& default_env) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) env.emplace_back(*e);
+  for (const auto& d : default_env) {
+    const std::string name = d.substr(0, d.find('='));
+    if (!std::getenv(name.c_str())) env.push_back(d);
+  }
+  return env;
+}
+
+std::vector<char*> c_strings(std::vector<std::string>& strings) {
+  std::vector<char*> c;
+  for (auto& s : strings) c.push_back(s.data());
+  c.push_back(nullptr);
+  return c;
+}
+
+}  // namespace
+
+ChildProcess::ChildProcess(std::vector<std::string> argv, const std::string& log_path,
+                           const std::vector<std::string>& default_env)
     : argv_(std::move(argv)), log_path_(log_path) {
   if (argv_.empty()) throw std::invalid_argument("ChildProcess: empty command");
-  std::vector<char*> c_argv;
-  for (auto& a : argv_) c_argv.push_back(a.data());
-  c_argv.push_back(nullptr);
+  std::vector<char*> c_argv = c_strings(argv_);
+  std::vector<std::string> env = child_environment(default_env);
+  std::vector<char*> c_env = c_strings(env);
 
   const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0)
@@ -77,7 +102,7 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, const std::string& log
   pid_ = ::fork();
   if (pid_ == 0) {
     ::close(error_pipe[0]);
-    exec_child(c_argv.data(), log_fd, error_pipe[1], parent);
+    exec_child(c_argv.data(), c_env.data(), log_fd, error_pipe[1], parent);
   }
   const int fork_errno = errno;
   ::close(log_fd);

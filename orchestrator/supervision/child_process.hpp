@@ -26,7 +26,10 @@ struct ExitStatus {
 
 class ChildProcess {
  public:
-  ChildProcess(std::vector<std::string> argv, const std::string& log_path);
+  // default_env: NAME=value entries the child gets where this process's environment has no NAME
+  // (the user's setting wins).
+  ChildProcess(std::vector<std::string> argv, const std::string& log_path,
+               const std::vector<std::string>& default_env = {});
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

@@ -55,6 +55,12 @@ std::string ServiceLink::describe() const {
   return name_ + " service";
 }
 
+// The services run in lockstep, so while one computes the other's OpenMP threads would spin in
+// libgomp's default wait policy on the cores the computing one needs (perf: 4 % of a LAC run's
+// samples; passive: 4 CPU-s less and ≈ 1 s less wall, docs/performance.md). A user's own
+// OMP_WAIT_POLICY is kept.
+const std::vector<std::string> kServiceEnvironment = {"OMP_WAIT_POLICY=passive"};
+
 void ServiceLink::spawn() {
   if (launch_.connect()) {
     endpoint_ = launch_.endpoint;
@@ -69,7 +75,7 @@ void ServiceLink::spawn() {
                            std::to_string(message_cap_)});
   try {
     if (!launch_.bind.empty()) secure_with_run_keys(argv);
-    child_ = std::make_unique<ChildProcess>(argv, log_dir_ + "/" + name_ + ".log");
+    child_ = std::make_unique<ChildProcess>(argv, log_dir_ + "/" + name_ + ".log", kServiceEnvironment);
   } catch (const std::exception& e) {
     throw ServiceFailure(name_, FailureKind::kNotStarted,
                          std::string("could not be started: ") + e.what());

@@ -478,11 +478,11 @@ void expect_restore_continues_bit_identically(std::array<int, 3> divisions, cons
 }  // namespace
 
 TEST(Backend, CheckpointRestoreContinuesBitIdenticallyAndThreadsDoNotMatter) {
-  expect_restore_continues_bit_identically({7, 2, 1}, "sparse lu");
+  expect_restore_continues_bit_identically({7, 2, 1}, "bicgstab, kept cholmod");
 }
 
-// Above 6,000 unknowns the Krylov solver keeps its factorisation within a solve; each solve
-// starts on a fresh one, so a restored backend (which has none) solves as the running one did.
+// The Krylov solver keeps its factorisation within a solve; each solve starts on a fresh one, so
+// a restored backend (which has none) solves as the running one did, on a refined mesh too.
 TEST(Backend, RestoreOnARefinedMeshContinuesBitIdenticallyDespiteTheKeptFactorisation) {
   expect_restore_continues_bit_identically({24, 10, 9}, "bicgstab, kept cholmod");
 }
@@ -585,10 +585,9 @@ TEST(Backend, SmallStrainAndNoMechanicsBackends) {
   EXPECT_EQ(rn.deformation_gradient[4], 1.0);
 }
 
-// BiCGSTAB preconditioned by CHOLMOD of the symmetric part (AUTO's choice for large
-// non-symmetric tangents) solves a non-symmetric system as accurately as the direct LU, and AUTO
-// picks it only above kDirectLuEquations unknowns.
-TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
+// BiCGSTAB preconditioned by CHOLMOD of the symmetric part (AUTO's choice for non-symmetric
+// tangents) solves a non-symmetric system as accurately as the direct LU, small or large.
+TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItAtEverySize) {
   auto system = [](int n) {
     // A 1D Laplacian (SPD) plus a small skew part: the structure of the loaded tangent.
     std::vector<Eigen::Triplet<double>> t;
@@ -601,7 +600,7 @@ TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
     k.makeCompressed();
     return k;
   };
-  for (int n : {200, int(kDirectLuEquations) + 1}) {
+  for (int n : {200, int(kDirectCholeskyEquations) + 1}) {
     const auto k = system(n);
     const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1, 1).array().sin();
     LinearSolver lu(LinearSolverKind::sparse_lu), krylov(LinearSolverKind::bicgstab), automatic(LinearSolverKind::automatic);
@@ -613,8 +612,7 @@ TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
     EXPECT_LT((k * x_krylov - b).norm() / b.norm(), 1e-11);
     EXPECT_LT((x_krylov - x_lu).norm() / x_lu.norm(), 1e-10);
     automatic.solve(b);
-    EXPECT_EQ(automatic.method(), n > kDirectLuEquations ? "bicgstab, kept cholmod of the symmetric part"
-                                                           : "eigen sparse lu (non-symmetric tangent)");
+    EXPECT_EQ(automatic.method(), "bicgstab, kept cholmod of the symmetric part");
   }
 }
 
@@ -623,7 +621,7 @@ TEST(LinearSolver, BicgstabMatchesLuOnNonSymmetricSystemsAndAutoPicksItBySize) {
 // one that moved a lot gets a fresh factor, and so does the first after forget_kept_factorisation();
 // symmetric systems take conjugate gradients.
 TEST(LinearSolver, KeptFactorisationSolvesLaterTangentsAndIsRefreshedWhenItNoLongerServes) {
-  const int n = int(kDirectLuEquations) + 100;
+  const int n = int(kDirectCholeskyEquations) + 100;
   auto system = [n](double diagonal, double skew) {
     std::vector<Eigen::Triplet<double>> t;
     for (int i = 0; i < n; ++i) {
@@ -720,7 +718,7 @@ TEST(NewtonSolver, InexactKrylovSolvesReachTheExactlySolvedStateInAsManyIteratio
 }
 
 TEST(LinearSolver, KrylovSolvesStopAtTheToleranceGivenAndDirectOnesIgnoreIt) {
-  const int n = int(kDirectLuEquations) + 100;
+  const int n = int(kDirectCholeskyEquations) + 100;
   std::vector<Eigen::Triplet<double>> t;
   for (int i = 0; i < n; ++i) {
     t.emplace_back(i, i, 2.5 + 0.3 * std::sin(0.01 * i));

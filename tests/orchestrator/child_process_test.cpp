@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -35,6 +36,23 @@ TEST(ChildProcess, ReportsExitStatusAndCapturesOutput) {
   EXPECT_EQ(status->code, 3);
   EXPECT_EQ(status->describe(), "exited with status 3");
   EXPECT_EQ(child.log_tail(5), "to-stdout\nto-stderr");
+  fs::remove(log);
+}
+
+// A default reaches the child only where this process's environment does not set the name; the
+// rest of the environment passes unchanged.
+TEST(ChildProcess, DefaultEnvironmentFillsOnlyWhatThisProcessLeavesUnset) {
+  const auto log = log_file("env");
+  fs::remove(log);
+  ::setenv("ANGIO_TEST_SET", "mine", 1);
+  ::unsetenv("ANGIO_TEST_UNSET");
+  ChildProcess child({"/bin/sh", "-c", "echo \"$ANGIO_TEST_SET $ANGIO_TEST_UNSET ${HOME:+home}\""}, log,
+                     {"ANGIO_TEST_SET=default", "ANGIO_TEST_UNSET=filled"});
+  auto status = child.wait_for(10);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->code, 0);
+  EXPECT_EQ(child.log_tail(1), std::string("mine filled") + (std::getenv("HOME") ? " home" : ""));
+  ::unsetenv("ANGIO_TEST_SET");
   fs::remove(log);
 }
 
