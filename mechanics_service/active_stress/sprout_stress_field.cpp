@@ -483,6 +483,19 @@ inline void reduce(PairTerms& t, std::size_t from, NearSums& out, bool with_grad
   with_gradient ? reduce_dispatch<true>(t, from, out) : reduce_dispatch<false>(t, from, out);
 }
 
+// per_cell[ix] of cells ix ∈ [e0, e1] copied to their sources' slots [start[ix] − b,
+// start[ix + 1] − b), a whole vector at a time: a cell's last vector runs on into the next cell's
+// slots, which that cell then overwrites (the cells go in order), and the last cell's into
+// padding. (A fill per cell ran as 2-lane scalar-width stores: 15 % of evaluate_point, perf.)
+ANGIO_KERNEL_CLONES void spread_per_cell(const double* per_cell, const std::size_t* start,
+                                         std::size_t b, int e0, int e1, double* per_source) {
+  for (int ix = e0; ix <= e1; ++ix) {
+    const double v = per_cell[ix];
+    for (std::size_t k = start[ix] - b; k < start[ix + 1] - b; k += kLanes)
+      for (std::size_t l = 0; l < kLanes; ++l) per_source[k + l] = v;
+  }
+}
+
 // A point's waiting terms and the sums they go to: every run appends its terms, settle() sums
 // them once a chunk is waiting, finish() the rest.
 struct PointSums {
@@ -1024,17 +1037,15 @@ void SproutStressField::Impl::spread_weights(RowBlend& wb, std::size_t b, std::s
                                              std::size_t row, int e0, int e1,
                                              bool with_gradient) const {
   const std::size_t lanes = whole_lanes_end(b, e) - b;
-  if (wb.sa.size() < lanes)
-    for (auto* v : {&wb.sa, &wb.sgx, &wb.sgy, &wb.sgz}) v->resize(lanes);
-  // One field at a time, a constant per cell: vector stores (interleaved, the four fields' scalar
-  // stores were a third of evaluate_point's samples).
-  auto spread = [&](const std::vector<double>& per_cell, std::vector<double>& per_source) {
-    for (int ix = e0; ix <= e1; ++ix)
-      std::fill(per_source.begin() + (cell_start[row + ix] - b),
-                per_source.begin() + (cell_start[row + ix + 1] - b), per_cell[ix]);
-  };
-  spread(wb.alpha, wb.sa);
-  if (with_gradient) spread(wb.gx, wb.sgx), spread(wb.gy, wb.sgy), spread(wb.gz, wb.sgz);
+  if (wb.sa.size() < lanes + kLanes)  // spread_per_cell's last vector may pass the lanes
+    for (auto* v : {&wb.sa, &wb.sgx, &wb.sgy, &wb.sgz}) v->resize(lanes + kLanes);
+  const std::size_t* start = cell_start.data() + row;
+  spread_per_cell(wb.alpha.data(), start, b, e0, e1, wb.sa.data());
+  if (with_gradient) {
+    spread_per_cell(wb.gx.data(), start, b, e0, e1, wb.sgx.data());
+    spread_per_cell(wb.gy.data(), start, b, e0, e1, wb.sgy.data());
+    spread_per_cell(wb.gz.data(), start, b, e0, e1, wb.sgz.data());
+  }
   // The lanes past the run count zero whatever their weights; keep them finite.
   for (std::size_t k = e - b; k < lanes; ++k) wb.sa[k] = wb.sgx[k] = wb.sgy[k] = wb.sgz[k] = 0.0;
 }
