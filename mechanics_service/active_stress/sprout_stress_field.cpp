@@ -138,7 +138,6 @@ struct NearSums {
 
 struct SourceArrays {
   std::vector<double> px, py, pz, vx, vy, vz;
-  std::vector<std::int32_t> ix;  // x index of the source's cell (the blend weights of a row)
 };
 
 // The loops below run over whole vectors of kLanes entries from a run's start, the lanes past
@@ -185,7 +184,6 @@ class PairTerms {
   }
 
   double* field(Field f) { return base_ + f * capacity_; }
-  const double* field(Field f) const { return base_ + f * capacity_; }
   // Room for `lanes` more terms past fill; the waiting ones are kept.
   void reserve_more(std::size_t lanes) {
     if (fill + lanes <= capacity_) return;
@@ -788,7 +786,6 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
   for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
   for (auto* v : {&src.px, &src.py, &src.pz, &src.vx, &src.vy, &src.vz}) v->assign(sources + kLanes, 0.0);
-  src.ix.assign(sources + kLanes, 0);
   for (std::size_t s = 0; s < sprouts.size(); ++s)
     for (std::size_t mask = 0; mask < images; ++mask) {
       source(s, mask, xi, vi);
@@ -799,7 +796,6 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
       src.vx[at] = vi[0];
       src.vy[at] = vi[1];
       src.vz[at] = vi[2];
-      src.ix[at] = static_cast<std::int32_t>(cell_index(xi) % static_cast<std::size_t>(n[0]));
     }
   if (far) build_aggregates();
 }

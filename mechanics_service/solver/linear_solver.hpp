@@ -9,8 +9,8 @@
 //     relative residual of kKrylovTolerance (or the Newton solver's forcing term; the
 //     non-symmetric part is small: 3 iterations on the LAC tangents); when the symmetric part is
 //     not positive definite or BiCGSTAB does not converge, SparseLU of K (reported in method()).
-//     At 11,405 and 21,201 unknowns it is 2.5× and 15× cheaper than a LU per iteration; on the paper's mesh
-//     (2,956) the kept factorisation saves two of a steady solve's three factorisations.
+//     At 11,405 and 21,201 unknowns it is 2.5× and 15× cheaper than a LU per iteration; on the
+//     paper's mesh (2,956) the kept factorisation saves two of a steady solve's three.
 //   * larger symmetric K: conjugate gradients preconditioned by a CHOLMOD factorisation of K.
 //   In both Krylov paths the factorisation is KEPT: later tangents (the next Newton iterations,
 //   and the next solves unless forget_kept_factorisation() is called between them) are solved
