@@ -48,9 +48,13 @@ class SegmentTracer {
  private:
   // strict: |ξ| <= 1 exactly (bisection); else with the locator's tolerance (faces count).
   // Whether x is in element e; *xi gets its natural coordinates. `guess` (if given) starts the
-  // Newton solve and receives its answer, inside or not: a walk along a segment reuses it.
-  bool inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi = nullptr, Vec3* guess = nullptr) const;
+  // Newton solve and receives its answer, inside or not: a walk along a segment reuses it;
+  // *solved says whether there was one.
+  bool inside(std::uint32_t e, const Vec3& x, bool strict, Vec3* xi = nullptr, Vec3* guess = nullptr,
+              bool* solved = nullptr) const;
   void refine_exit(const Vec3& p, const Vec3& v, std::uint32_t e, double lo, double hi, TraceResult& r) const;
+  void narrow_bracket(std::uint32_t e, const Vec3& p, const Vec3& v, const Vec3& xi_at_t, const Vec3& xi_q,
+                      double tol, double& lo, double& hi, Vec3& guess) const;
 
   const geometry::PointLocator* locator_;
   std::vector<std::int8_t> face_kinds_;

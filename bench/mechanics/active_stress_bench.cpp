@@ -1,8 +1,9 @@
 // Active stress field: time per batch evaluation at the Gauss points of the 28×7×4 mesh of the 1/8
-// gel, for uniformly random sprouts with their 7 images, against the cutoff radius and the far
+// gel (or of --divisions nx,ny,nz), for uniformly random sprouts with their 7 images, against the cutoff radius and the far
 // field, with the error against the exact no-cutoff sum. Prints markdown tables.
 //
-//   active_stress_bench [--sprouts 5000,20000] [--sweep] [--taylor] [--split] [--exponents 1,2,3]
+//   active_stress_bench [--sprouts 5000,20000] [--divisions 28,7,4] [--sweep] [--taylor] [--split]
+//                       [--exponents 1,2,3]
 //                                                                 (OMP_NUM_THREADS: threads)
 //
 // --sweep adds a cell size × opening table for the far field at the largest sprout count;
@@ -16,6 +17,7 @@
 // (binomial angular weight for even N ≤ 8, the Chebyshev interpolant otherwise): times and errors.
 #include <omp.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,8 +37,9 @@ namespace {
 
 const Vec3 kGel(10250, 2750, 1500);
 
-std::vector<Vec3> gauss_points() {
-  const geo::HexMesh mesh = geo::make_box_mesh(Vec3::Zero(), kGel, {28, 7, 4});
+// In element order, as the mechanics solver passes them (an element's 8 points in a row).
+std::vector<Vec3> gauss_points(std::array<int, 3> divisions) {
+  const geo::HexMesh mesh = geo::make_box_mesh(Vec3::Zero(), kGel, divisions);
   const auto rule = geo::hex_gauss_rule(2);
   std::vector<Vec3> x;
   for (std::size_t e = 0; e < mesh.element_count(); ++e) {
@@ -206,6 +209,7 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> counts{5000, 20000};
   std::vector<double> exponents;
   bool sweep = false, taylor = false, split = false;
+  std::array<int, 3> divisions{28, 7, 4};
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--taylor")) {
       taylor = true;
@@ -213,18 +217,23 @@ int main(int argc, char** argv) {
       split = true;
     } else if (!std::strcmp(argv[i], "--exponents") && i + 1 < argc) {
       exponents = parse_list(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--divisions") && i + 1 < argc) {
+      const std::vector<double> d = parse_list(argv[++i]);
+      if (d.size() != 3) return std::fprintf(stderr, "--divisions takes nx,ny,nz\n"), 2;
+      for (int a = 0; a < 3; ++a) divisions[a] = static_cast<int>(d[a]);
     } else if (!std::strcmp(argv[i], "--sweep")) {
       sweep = true;
     } else if (!std::strcmp(argv[i], "--sprouts") && i + 1 < argc) {
       counts.clear();
       for (double c : parse_list(argv[++i])) counts.push_back(static_cast<std::size_t>(c));
     } else {
-      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--sweep] [--taylor] [--split] [--exponents 1,2,3]\n",
+      std::fprintf(stderr, "usage: %s [--sprouts 5000,20000] [--divisions 28,7,4] [--sweep] [--taylor] [--split] "
+                   "[--exponents 1,2,3]\n",
                    argv[0]);
       return 2;
     }
   }
-  const auto points = gauss_points();
+  const auto points = gauss_points(divisions);
   std::printf("points %zu, threads %d\n\n", points.size(), omp_get_max_threads());
   if (taylor) {
     std::printf("| sprouts | cutoff µm | contraction ε | max ‖Δ‖ µm | frozen σ(x0) err | Taylor err |\n"

@@ -1,5 +1,6 @@
 // Mechanics solve benchmark: prints markdown tables for docs/mechanics.md ("Performance").
-//   mechanics_bench [--quick | --solvers | --no-solvers | --accuracy | --scaling]
+//   mechanics_bench [--quick | --solvers | --no-solvers | --accuracy | --scaling | --refined]
+// --refined: only the refined-mesh target rows (56×14×8, 5,000 sprouts: first loaded, steady warm).
 // Each solve is the first loaded solve after the no-load one (or, for the steady-state rows, the
 // k-th loaded solve of a sequence with the same sprouts, t advancing by Δt = 3 h per solve as in a
 // run), on the LAC 1/8 gel with the model's materials (320-point fibre rule, τ/Δt = 1e-4),
@@ -110,6 +111,21 @@ void scaling_table() {
               fitted_exponent(by_sprouts_cpu));
 }
 
+const char* kTimeHeader =
+    "| mesh | solve | elements | sprouts | Newton its | field evals (with gradient) | σ_A linearisation error | "
+    "active stress | assembly | factorisation | solve | total wall | total CPU |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+
+// The refined-mesh targets of docs/performance.md on their own: a quicker command to profile.
+void refined_rows() {
+  std::printf("### Time per solve (s), 56×14×8, 5000 sprouts, protocol defaults\n\n%s", kTimeHeader);
+  constexpr int kSteady = 4;
+  for (const auto& [which, index] : {std::pair{"first loaded", 1}, std::pair{"steady state, warm start", kSteady}}) {
+    row("56×14×8 (8×)", which, 56 * 14 * 8, 5000, run({56, 14, 8}, 5000, 0, 320, LinearSolverKind::automatic, true, true, index, true));
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,6 +135,7 @@ int main(int argc, char** argv) {
   const bool skip_solvers = argc > 1 && std::strcmp(argv[1], "--no-solvers") == 0;
   const bool accuracy_only = argc > 1 && std::strcmp(argv[1], "--accuracy") == 0;
   std::printf("threads: %d\n\n", omp_get_max_threads());
+  if (argc > 1 && std::strcmp(argv[1], "--refined") == 0) return refined_rows(), 0;
   if (!skip_solvers && !accuracy_only) {
     std::printf("### Linear solver and active-stress update (28×7×4, 5000 sprouts, protocol defaults: no cutoff, far field on)\n\n");
     std::printf("| linear solver | σ_A update | Newton its | field evaluations | active stress | factorisation | total | final ‖R‖/‖R0‖ |\n");
@@ -139,9 +156,7 @@ int main(int argc, char** argv) {
     if (solvers_only) return 0;
   }
   if (!accuracy_only) {
-  std::printf("### Time per solve (s): protocol defaults (no cutoff, far field on)\n\n");
-  std::printf("| mesh | solve | elements | sprouts | Newton its | field evals (with gradient) | σ_A linearisation error | active stress | assembly | factorisation | solve | total wall | total CPU |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("### Time per solve (s): protocol defaults (no cutoff, far field on)\n\n%s", kTimeHeader);
   struct M { const char* name; std::array<int, 3> n; };
   const std::vector<M> meshes = quick ? std::vector<M>{{"28×7×4", {28, 7, 4}}}
                                       : std::vector<M>{{"28×7×4", {28, 7, 4}}, {"56×14×4 (4×)", {56, 14, 4}},

@@ -656,6 +656,11 @@ struct SproutStressField::Impl {
   void choose_grid(const Vec3& hi);  // lo and sources already set
   void build_aggregates();
   StressSample evaluate_point(const Vec3& x, bool with_gradient) const;
+  template <class Row>
+  void visit_rows(const Vec3& x, double radius, Row&& row) const;
+  // The exact, cut-off sum at `count` neighbouring points from one shared run of candidates.
+  bool clusters() const { return !far && cutoff > 0; }
+  void evaluate_cluster(const Vec3* x, std::size_t count, bool with_gradient, StressSample* out) const;
 
   // Appends the terms of sources [begin, end) to `terms`.
   template <bool Grad>
@@ -1011,14 +1016,21 @@ void SproutStressField::Impl::blended_row(const Vec3& x, bool with_gradient, std
     sums.settle();
   };
   if (e1 < e0) return far_run_cells(x0, x1 + 1, false);  // the row passes outside the shell
-  far_run_cells(x0, e0, false);
+  // The far cells beside the shell go into the shell's weighted runs with α = 0 (weight 1): two
+  // runs, or one without an exact zone, instead of four or three, each padded to whole vectors.
+  std::fill(wb.alpha.begin() + x0, wb.alpha.begin() + t0, 0.0);
+  std::fill(wb.alpha.begin() + t1 + 1, wb.alpha.begin() + x1 + 1, 0.0);
+  if (with_gradient)
+    for (auto* g : {&wb.gx, &wb.gy, &wb.gz}) {
+      std::fill(g->begin() + x0, g->begin() + t0, 0.0);
+      std::fill(g->begin() + t1 + 1, g->begin() + x1 + 1, 0.0);
+    }
   if (m1 < m0) {
-    far_run_cells(e0, e1 + 1, true);
+    far_run_cells(x0, x1 + 1, true);
   } else {
-    far_run_cells(e0, m0, true);
-    far_run_cells(m1 + 1, e1 + 1, true);
+    far_run_cells(x0, m0, true);
+    far_run_cells(m1 + 1, x1 + 1, true);
   }
-  far_run_cells(e1 + 1, x1 + 1, false);
   const std::size_t b = cell_start[row + e0], e = cell_start[row + e1 + 1];
   if (b == e) return;
   pairs += e - b;
@@ -1046,13 +1058,37 @@ void SproutStressField::Impl::spread_weights(RowBlend& wb, std::size_t b, std::s
   for (std::size_t k = e - b; k < lanes; ++k) wb.sa[k] = wb.sgx[k] = wb.sgy[k] = wb.sgz[k] = 0.0;
 }
 
+// Rows of cells [x0, x1] × {iy} × {iz} whose cells come within `radius` of x (radius 0: every
+// cell of the grid), pruned slab by slab; the slack keeps a cell a rounding away from the
+// radius.
+template <class Row>
+void SproutStressField::Impl::visit_rows(const Vec3& x, double radius, Row&& row) const {
+  const bool cut = radius > 0;
+  const double big = 1e300;
+  const double slack = cut ? 1e-9 * radius : 0.0;
+  auto slab_distance = [&](int axis, int i) {
+    const double s0 = lo[axis] + h * i, s1 = s0 + h;
+    return std::max({0.0, s0 - x[axis], x[axis] - s1});
+  };
+  int z0, z1;
+  if (!axis_range(2, x[2], cut ? radius + slack : big, z0, z1)) return;
+  for (int iz = z0; iz <= z1; ++iz) {
+    const double dz = slab_distance(2, iz);
+    const double ry = cut ? std::sqrt(std::max(0.0, radius * radius - dz * dz)) + slack : big;
+    int y0, y1;
+    if (!axis_range(1, x[1], ry, y0, y1)) continue;
+    for (int iy = y0; iy <= y1; ++iy) {
+      const double dy = slab_distance(1, iy);
+      const double rx = cut ? std::sqrt(std::max(0.0, radius * radius - dz * dz - dy * dy)) + slack : big;
+      int x0, x1;
+      if (axis_range(0, x[0], rx, x0, x1)) row(x0, x1, iy, iz);
+    }
+  }
+}
+
 StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gradient) const {
   StressSample result;
   if (sources == 0) return result;
-  const double rc = cutoff;
-  const bool cut = rc > 0;
-  const double big = 1e300;
-  const double slack = cut ? 1e-9 * rc : 0.0;  // never prune a cell a rounding away from r_c
   const double open = params.far_field_opening * h;
   const double blend = params.far_field_blend * h;  // width of the transition shell
 
@@ -1069,99 +1105,82 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
     append(b, e);
     sums.settle();
   };
-  auto slab_distance = [&](int axis, int i) {
-    const double s0 = lo[axis] + h * i, s1 = s0 + h;
-    return std::max({0.0, s0 - x[axis], x[axis] - s1});
-  };
-
-  int z0, z1;
-  if (!axis_range(2, x[2], cut ? rc + slack : big, z0, z1)) return result;
-  for (int iz = z0; iz <= z1; ++iz) {
-    const double dz = slab_distance(2, iz);
-    const double ry = cut ? std::sqrt(std::max(0.0, rc * rc - dz * dz)) + slack : big;
-    int y0, y1;
-    if (!axis_range(1, x[1], ry, y0, y1)) continue;
-    for (int iy = y0; iy <= y1; ++iy) {
-      const double dy = slab_distance(1, iy);
-      const double rx = cut ? std::sqrt(std::max(0.0, rc * rc - dz * dz - dy * dy)) + slack : big;
-      int x0, x1;
-      if (!axis_range(0, x[0], rx, x0, x1)) continue;
-      if (!far) {  // one contiguous run of sources for the whole row
-        run(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1]);
-        continue;
-      }
-      // Along a row the distance to the cell centres is convex, so the cells fall into runs:
-      // far, transition, exact, transition, far. Runs are summed in row order.
-      const std::size_t row = linear(0, iy, iz);
-      auto far_run_cells = [&](int b, int e) {  // cells [b, e) of this row, all far
-        if (e <= b) return;
-        pairs += nonempty_before[row + e] - nonempty_before[row + b];
-        far_cells(row + b, row + e, x, with_gradient, sums, acc);
-      };
-      // Cells whose centre is within open + blend: |x − c_x| ≤ sqrt((open + blend)² − d_yz²). Everything
-      // outside that interval is far, without a per-cell test.
-      const double cy = lo[1] + h * (iy + 0.5), cz = lo[2] + h * (iz + 0.5);
-      const double dyz2 = (x[1] - cy) * (x[1] - cy) + (x[2] - cz) * (x[2] - cz);
-      const double reach2 = (open + blend) * (open + blend) - dyz2;
-      int t0 = x1 + 1, t1 = x1;  // empty unless the row comes that close
-      if (reach2 > 0) {
-        const double reach = std::sqrt(reach2);
-        const double f0 = std::floor((x[0] - reach - lo[0]) / h - 0.5);
-        const double f1 = std::ceil((x[0] + reach - lo[0]) / h - 0.5);
-        t0 = static_cast<int>(std::clamp(f0, static_cast<double>(x0), static_cast<double>(x1 + 1)));
-        t1 = static_cast<int>(std::clamp(f1, static_cast<double>(x0 - 1), static_cast<double>(x1)));
-        if (t1 < t0) t0 = x1 + 1, t1 = x1;
-      }
-      if (far_m <= 1) {  // the vectorised aggregates: the whole row in at most five runs
-        blended_row(x, with_gradient, row, x0, x1, t0, t1, iy, iz, pairs, sums);
-        continue;
-      }
-      far_run_cells(x0, std::min(t0, x1 + 1));
-      std::size_t run_begin = 0, run_end = 0;
-      for (int ix = t0; ix <= t1; ++ix) {
-        const std::size_t c = row + ix;
-        const Vec3 offset = x - cell_centre(ix, iy, iz);
-        const double d2 = offset.squaredNorm();
-        if (d2 >= (open + blend) * (open + blend)) {  // the interval is padded by a cell: still far
-          run(run_begin, run_end);
-          run_begin = run_end = 0;
-          far_run_cells(ix, ix + 1);
-          continue;
-        }
-        if (d2 <= open * open) {  // exact: extend the current run
-          if (run_end == run_begin) run_begin = cell_start[c];
-          run_end = cell_start[c + 1];
-          continue;
-        }
+  visit_rows(x, cutoff, [&](int x0, int x1, int iy, int iz) {
+    if (!far) {  // one contiguous run of sources for the whole row
+      run(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1]);
+      return;
+    }
+    // Along a row the distance to the cell centres is convex, so the cells fall into runs:
+    // far, transition, exact, transition, far. Runs are summed in row order.
+    const std::size_t row = linear(0, iy, iz);
+    auto far_run_cells = [&](int b, int e) {  // cells [b, e) of this row, all far
+      if (e <= b) return;
+      pairs += nonempty_before[row + e] - nonempty_before[row + b];
+      far_cells(row + b, row + e, x, with_gradient, sums, acc);
+    };
+    // Cells whose centre is within open + blend: |x − c_x| ≤ sqrt((open + blend)² − d_yz²). Everything
+    // outside that interval is far, without a per-cell test.
+    const double cy = lo[1] + h * (iy + 0.5), cz = lo[2] + h * (iz + 0.5);
+    const double dyz2 = (x[1] - cy) * (x[1] - cy) + (x[2] - cz) * (x[2] - cz);
+    const double reach2 = (open + blend) * (open + blend) - dyz2;
+    int t0 = x1 + 1, t1 = x1;  // empty unless the row comes that close
+    if (reach2 > 0) {
+      const double reach = std::sqrt(reach2);
+      const double f0 = std::floor((x[0] - reach - lo[0]) / h - 0.5);
+      const double f1 = std::ceil((x[0] + reach - lo[0]) / h - 0.5);
+      t0 = static_cast<int>(std::clamp(f0, static_cast<double>(x0), static_cast<double>(x1 + 1)));
+      t1 = static_cast<int>(std::clamp(f1, static_cast<double>(x0 - 1), static_cast<double>(x1)));
+      if (t1 < t0) t0 = x1 + 1, t1 = x1;
+    }
+    if (far_m <= 1) {  // the vectorised aggregates: the whole row in at most three runs
+      blended_row(x, with_gradient, row, x0, x1, t0, t1, iy, iz, pairs, sums);
+      return;
+    }
+    far_run_cells(x0, std::min(t0, x1 + 1));
+    std::size_t run_begin = 0, run_end = 0;
+    for (int ix = t0; ix <= t1; ++ix) {
+      const std::size_t c = row + ix;
+      const Vec3 offset = x - cell_centre(ix, iy, iz);
+      const double d2 = offset.squaredNorm();
+      if (d2 >= (open + blend) * (open + blend)) {  // the interval is padded by a cell: still far
         run(run_begin, run_end);
         run_begin = run_end = 0;
-        if (cell_start[c] == cell_start[c + 1]) continue;
-        ++pairs;
-        const double d = std::sqrt(d2);
-        // Transition shell [open, open + blend]: α·exact + (1 − α)·aggregate, α a C¹ smoothstep of
-        // the distance to the cell centre, so σ_A stays C¹ as x moves across the shell.
-        const double s = (d - open) / blend;
-        const double alpha = 1.0 - s * s * (3.0 - 2.0 * s);
-        const double dalpha = -6.0 * s * (1.0 - s) / blend;  // dα/dd
-        NearSums exact;
-        Accum e, f;
-        const std::size_t from = sums.terms.fill;  // this cell's terms, summed on their own
-        append(cell_start[c], cell_start[c + 1]);
-        reduce(sums.terms, from, exact, with_gradient);
-        e.add(exact, 1.0, with_gradient);
-        far_cells(c, c + 1, x, with_gradient, sums, f);  // N/2 ≥ 2: the scalar aggregate, into f
-        acc.stress += alpha * e.stress + (1.0 - alpha) * f.stress;
-        if (with_gradient) {
-          const Vec3 grad_alpha = dalpha * offset / d;
-          const Mat3 diff = e.stress - f.stress;
-          for (int k = 0; k < 3; ++k)
-            acc.grad[k] += alpha * e.grad[k] + (1.0 - alpha) * f.grad[k] + grad_alpha[k] * diff;
-        }
+        far_run_cells(ix, ix + 1);
+        continue;
+      }
+      if (d2 <= open * open) {  // exact: extend the current run
+        if (run_end == run_begin) run_begin = cell_start[c];
+        run_end = cell_start[c + 1];
+        continue;
       }
       run(run_begin, run_end);
-      far_run_cells(std::max(t1 + 1, x0), x1 + 1);
+      run_begin = run_end = 0;
+      if (cell_start[c] == cell_start[c + 1]) continue;
+      ++pairs;
+      const double d = std::sqrt(d2);
+      // Transition shell [open, open + blend]: α·exact + (1 − α)·aggregate, α a C¹ smoothstep of
+      // the distance to the cell centre, so σ_A stays C¹ as x moves across the shell.
+      const double s = (d - open) / blend;
+      const double alpha = 1.0 - s * s * (3.0 - 2.0 * s);
+      const double dalpha = -6.0 * s * (1.0 - s) / blend;  // dα/dd
+      NearSums exact;
+      Accum e, f;
+      const std::size_t from = sums.terms.fill;  // this cell's terms, summed on their own
+      append(cell_start[c], cell_start[c + 1]);
+      reduce(sums.terms, from, exact, with_gradient);
+      e.add(exact, 1.0, with_gradient);
+      far_cells(c, c + 1, x, with_gradient, sums, f);  // N/2 ≥ 2: the scalar aggregate, into f
+      acc.stress += alpha * e.stress + (1.0 - alpha) * f.stress;
+      if (with_gradient) {
+        const Vec3 grad_alpha = dalpha * offset / d;
+        const Mat3 diff = e.stress - f.stress;
+        for (int k = 0; k < 3; ++k)
+          acc.grad[k] += alpha * e.grad[k] + (1.0 - alpha) * f.grad[k] + grad_alpha[k] * diff;
+      }
     }
-  }
+    run(run_begin, run_end);
+    far_run_cells(std::max(t1 + 1, x0), x1 + 1);
+  });
   Accum total;
   total.add(sums.finish(), 1.0, with_gradient);
   result.stress = total.stress + acc.stress;
@@ -1169,6 +1188,70 @@ StressSample SproutStressField::Impl::evaluate_point(const Vec3& x, bool with_gr
     for (int k = 0; k < 3; ++k) result.gradient[k] = total.grad[k] + acc.grad[k];
   result.pairs = pairs;
   return result;
+}
+
+// A cluster of neighbouring points (an element's Gauss points) shares its candidate sources:
+// every source within r_c + R of the cluster's centre, R the cluster's radius, copied once into
+// one contiguous run. Each point then sums that run in whole vectors; the candidates beyond its
+// own r_c add exact zeros (the taper is 0 there, and so is its slope). Per point this replaces
+// ~20 short row runs, each with its call, padding and pruning, by one long run: the near part of
+// the split σ_A, evaluated at every residual, went from ~2 µs to ~1 µs per point
+// (docs/active_stress.md, "Clusters of Gauss points").
+constexpr std::size_t kClusterPoints = 8;
+// Points farther apart than this share of r_c are summed one by one: the shared run would hold
+// more candidates than the per-point rows save.
+constexpr double kClusterRadiusShare = 0.5;
+// The shared run is summed in pieces of this many candidates, so the terms stay in the L1 cache.
+constexpr std::size_t kClusterPiece = 256;
+
+void SproutStressField::Impl::evaluate_cluster(const Vec3* x, std::size_t count, bool with_gradient,
+                                               StressSample* out) const {
+  Vec3 low = x[0], high = x[0];
+  for (std::size_t i = 1; i < count; ++i) low = low.cwiseMin(x[i]), high = high.cwiseMax(x[i]);
+  const Vec3 centre = 0.5 * (low + high);
+  double radius = 0;
+  for (std::size_t i = 0; i < count; ++i) radius = std::max(radius, (x[i] - centre).norm());
+  if (sources == 0 || radius > kClusterRadiusShare * cutoff) {
+    for (std::size_t i = 0; i < count; ++i) out[i] = evaluate_point(x[i], with_gradient);
+    return;
+  }
+  thread_local SourceArrays shared;
+  std::size_t m = 0;
+  auto copy = [&](std::size_t b, std::size_t e) {
+    for (auto* v : {&shared.px, &shared.py, &shared.pz, &shared.vx, &shared.vy, &shared.vz})
+      if (v->size() < m + (e - b) + kLanes) v->resize(2 * (m + (e - b)) + kLanes);
+    std::copy(src.px.begin() + b, src.px.begin() + e, shared.px.begin() + m);
+    std::copy(src.py.begin() + b, src.py.begin() + e, shared.py.begin() + m);
+    std::copy(src.pz.begin() + b, src.pz.begin() + e, shared.pz.begin() + m);
+    std::copy(src.vx.begin() + b, src.vx.begin() + e, shared.vx.begin() + m);
+    std::copy(src.vy.begin() + b, src.vy.begin() + e, shared.vy.begin() + m);
+    std::copy(src.vz.begin() + b, src.vz.begin() + e, shared.vz.begin() + m);
+    m += e - b;
+  };
+  visit_rows(centre, cutoff + radius, [&](int x0, int x1, int iy, int iz) {
+    copy(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1]);
+  });
+  // The lanes past the run read these: finite, and counted as zeros by the kernel.
+  for (auto* v : {&shared.px, &shared.py, &shared.pz, &shared.vx, &shared.vy, &shared.vz}) {
+    if (v->size() < m + kLanes) v->resize(m + kLanes);
+    std::fill(v->begin() + m, v->begin() + m + kLanes, 0.0);
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    PointSums sums{thread_terms(), with_gradient, {}};
+    sums.terms.fill = 0;
+    for (std::size_t b = 0; b < m; b += kClusterPiece) {
+      const std::size_t e = std::min(m, b + kClusterPiece);
+      with_gradient ? near_dispatch<true>(shared, b, e, x[i], radial, integer_m, pow_m, sums.terms)
+                    : near_dispatch<false>(shared, b, e, x[i], radial, integer_m, pow_m, sums.terms);
+      sums.settle();
+    }
+    Accum total;
+    total.add(sums.finish(), 1.0, with_gradient);
+    out[i] = StressSample{};
+    out[i].stress = total.stress;
+    if (with_gradient) out[i].gradient = total.grad;
+    out[i].pairs = m;
+  }
 }
 
 SproutStressField::SproutStressField(const std::vector<Sprout>& sprouts,
@@ -1194,7 +1277,16 @@ void SproutStressField::evaluate(const std::vector<Vec3>& points, bool with_grad
   out.resize(points.size());
   const long count = static_cast<long>(points.size());
   const Impl& impl = *impl_;
-  // Each point's sum runs in a fixed order inside one thread: results do not depend on threads.
+  // Each point's sum runs in a fixed order inside one thread, and the clusters are fixed runs of
+  // the points: results do not depend on threads.
+  if (impl.clusters()) {
+    const long k = static_cast<long>(kClusterPoints), clusters = (count + k - 1) / k;
+#pragma omp parallel for schedule(dynamic, 2)
+    for (long c = 0; c < clusters; ++c)
+      impl.evaluate_cluster(points.data() + c * k, static_cast<std::size_t>(std::min(k, count - c * k)),
+                            with_gradient, out.data() + c * k);
+    return;
+  }
 #pragma omp parallel for schedule(dynamic, 16)
   for (long i = 0; i < count; ++i) out[i] = impl.evaluate_point(points[i], with_gradient);
 }

@@ -25,7 +25,9 @@ MaterialPoint FibreDistribution::response(const Mat3& c, bool with_tangent) cons
   for (std::size_t q = 0; q < nn_.size(); ++q) {
     const double stretch = nn_[q].dot(cv) - 1;  // I_n − 1
     if (!(stretch > 0)) continue;               // H(I_n − 1): fibres carry no compression
-    const double p2 = std::pow(stretch, beta_ - 2);
+    // β = 2.5 (the model's value) by sqrt: pow was a third of this loop's time (perf), and
+    // sqrt is correctly rounded, so it is the same (I_n − 1)^(1/2) to within pow's own error.
+    const double p2 = beta_ == 2.5 ? std::sqrt(stretch) : std::pow(stretch, beta_ - 2);
     out.stress += (2 * w[q] * beta_ * xi_ * p2 * stretch) * nn_[q];
     if (with_tangent)
       out.tangent.noalias() += (4 * w[q] * beta_ * (beta_ - 1) * xi_ * p2) * (nn_[q] * nn_[q].transpose());

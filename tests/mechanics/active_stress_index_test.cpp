@@ -289,13 +289,10 @@ TEST(ActiveStressFarField, InterpolatedAngularWeightKeepsTheBoundOffTheEvenInteg
   }
 }
 
-TEST(ActiveStressDeterminism, BatchIsBitwiseIdenticalForOneAndTwoThreads) {
-  const auto sprouts = random_sprouts(3000, kGel, 20);
-  const auto points = random_points(150, kGel, 21);
-  SproutStressParameters p = gel_parameters();
-  p.cutoff_radius = 1700;
-  p.far_field = true;
-  const SproutStressField field(sprouts, p);
+namespace {
+// The batch evaluation with its gradient on 1 and on 2 OpenMP threads.
+std::pair<std::vector<StressSample>, std::vector<StressSample>> with_one_and_two_threads(
+    const SproutStressField& field, const std::vector<Vec3>& points) {
   std::vector<StressSample> one, two;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
@@ -303,6 +300,18 @@ TEST(ActiveStressDeterminism, BatchIsBitwiseIdenticalForOneAndTwoThreads) {
   omp_set_num_threads(2);
   field.evaluate(points, true, two);
   omp_set_num_threads(saved);
+  return {one, two};
+}
+}  // namespace
+
+TEST(ActiveStressDeterminism, BatchIsBitwiseIdenticalForOneAndTwoThreads) {
+  const auto sprouts = random_sprouts(3000, kGel, 20);
+  const auto points = random_points(150, kGel, 21);
+  SproutStressParameters p = gel_parameters();
+  p.cutoff_radius = 1700;
+  p.far_field = true;
+  const SproutStressField field(sprouts, p);
+  const auto [one, two] = with_one_and_two_threads(field, points);
   ASSERT_EQ(one.size(), two.size());
   for (std::size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(std::memcmp(one[i].stress.data(), two[i].stress.data(), sizeof(Mat3)), 0);
@@ -312,5 +321,43 @@ TEST(ActiveStressDeterminism, BatchIsBitwiseIdenticalForOneAndTwoThreads) {
     // and the single-point call is the same computation
     const StressSample s = field.evaluate(points[i], true);
     EXPECT_EQ(std::memcmp(s.stress.data(), one[i].stress.data(), sizeof(Mat3)), 0);
+  }
+}
+
+// The batch evaluation of a cut-off exact sum shares candidates among runs of 8 points (an
+// element's Gauss points). Each point must still get its own ball: against brute force, against
+// the single-point call (the per-point rows: another code path), for tight clusters, a cluster
+// too spread to share (summed point by point), and a last cluster of fewer than 8 points.
+TEST(ActiveStressClusters, EachPointOfAClusterGetsItsOwnCutoffBall) {
+  const auto sprouts = random_sprouts(600, kGel, 31);
+  SproutStressParameters p = gel_parameters();
+  p.cutoff_radius = 600;
+  p.cutoff_taper = 0.5;
+  p.cell_size = 300;  // as the split's near part: r_c / 2
+  const SproutStressField field(sprouts, p);
+  std::vector<Vec3> points;
+  for (const Vec3& c : random_points(24, kGel, 33))
+    for (int q = 0; q < 8; ++q)  // the 2×2×2 Gauss points of a 120 µm element around c
+      points.push_back(c + 35.0 * Vec3(q & 1 ? 1 : -1, q & 2 ? 1 : -1, q & 4 ? 1 : -1));
+  for (const Vec3& x : random_points(8, kGel, 34)) points.push_back(x);  // spread: no sharing
+  for (int q = 0; q < 3; ++q) points.push_back(points[q] + Vec3(5, 0, 0));  // a short last cluster
+  const auto [one, two] = with_one_and_two_threads(field, points);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Mat3 want = brute_force(sprouts, p, points[i]);
+    ASSERT_GT(want.norm(), 0) << i;
+    EXPECT_LT((one[i].stress - want).norm(), 1e-12 * want.norm()) << "point " << i;
+    const StressSample single = field.evaluate(points[i], true);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LT((one[i].gradient[k] - single.gradient[k]).norm(), 1e-12 * single.gradient[k].norm()) << i;
+    EXPECT_GE(one[i].pairs, single.pairs);  // the shared run holds every source of the point's ball
+    EXPECT_EQ(std::memcmp(one[i].stress.data(), two[i].stress.data(), sizeof(Mat3)), 0) << i;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(std::memcmp(one[i].gradient[k].data(), two[i].gradient[k].data(), sizeof(Mat3)), 0) << i;
+  }
+  // The spread cluster is summed point by point: the same bits as the single-point call.
+  for (std::size_t i = 192; i < 200; ++i) {
+    const StressSample single = field.evaluate(points[i], true);
+    EXPECT_EQ(std::memcmp(single.stress.data(), one[i].stress.data(), sizeof(Mat3)), 0) << i;
+    EXPECT_EQ(single.pairs, one[i].pairs);
   }
 }

@@ -161,7 +161,8 @@ class Resume : public ::testing::Test {
 
 TEST_F(Resume, KilledRunResumedEqualsTheUninterruptedRun) {
   const std::uint32_t step = stop_step(seed(), 0);
-  std::cout << "[ resume ] SIGKILL after step " << step << " (ANGIO_RESUME_SEED=" << seed() << ")\n";
+  std::cout << "[ resume ] SIGKILL after step " << step << ", of the mechanics service after step "
+            << 1 + (step - 1) % (kSteps / 2) << " (ANGIO_RESUME_SEED=" << seed() << ")\n";
   ASSERT_EQ(run(args("reference", 1), "reference"), 0);
   EXPECT_EQ(stop_at("killed", 1, step, SIGKILL), 128 + SIGKILL);
   ASSERT_TRUE(fs::exists(run_dir("killed") + ".partial"));
@@ -172,10 +173,13 @@ TEST_F(Resume, KilledRunResumedEqualsTheUninterruptedRun) {
   EXPECT_EQ(resume(run_dir("killed"), &out), 0);
   EXPECT_NE(out.find("already complete"), std::string::npos) << out;
 
-  // The mechanics service killed instead: a failed run (exit 3), resumed the same way.
+  // The mechanics service killed instead: a failed run (exit 3), resumed the same way. It is
+  // killed in the first half of the run, so that the remaining steps outlast the kill (after
+  // step 7 of 8 the run used to finish first).
+  const std::uint32_t service_step = 1 + (step - 1) % (kSteps / 2);  // as printed above
   auto r = start(args("service_killed", 1), "service_killed");
   const auto reported = r->wait_for_event(
-      [&](const json& e) { return e.value("event", "") == "step" && e.value("step", -1) >= int(step); }, 60);
+      [&](const json& e) { return e.value("event", "") == "step" && e.value("step", -1) >= int(service_step); }, 60);
   ASSERT_TRUE(reported) << r->output();
   int mechanics = -1;
   for (const auto& e : r->events())
