@@ -114,6 +114,29 @@ TraceResult SegmentTracer::trace(const Vec3& p, const geometry::PointLocation& s
   throw std::logic_error("SegmentTracer: segment crosses too many elements");
 }
 
+namespace {
+// Where the line p + t v meets the bilinear face ξ_axis = side of the element with corners x:
+// Newton in eta = (η1, η2, t), η the face's other two natural coordinates in axis order, from
+// eta's value, at most `iterations` steps. True once a step is below 1e-15.
+bool line_meets_face(const geometry::Hex8Coordinates& x, const Vec3& p, const Vec3& v, int axis, double side,
+                     Vec3& eta, int iterations = 20) {
+  const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+  for (int it = 0; it < iterations; ++it) {
+    Vec3 s;
+    s(axis) = side, s(a1) = eta(0), s(a2) = eta(1);
+    const Vec3 res = geometry::hex8_map(x, s) - (p + eta(2) * v);
+    const geometry::Mat3 jac = geometry::hex8_jacobian(x, s);
+    geometry::Mat3 m;
+    m.col(0) = jac.col(a1), m.col(1) = jac.col(a2), m.col(2) = -v;
+    const Vec3 step = m.partialPivLu().solve(res);
+    if (!step.allFinite()) return false;
+    eta -= step;
+    if (step.cwiseAbs().maxCoeff() < 1e-15) return true;
+  }
+  return false;
+}
+}  // namespace
+
 // The bisection's bracket [lo, hi] narrowed around an estimate of where the segment leaves e:
 // where the straight line from ξ(p + t v) to ξ(q) in natural coordinates leaves [−1, 1]³ (exact
 // for an affine element, close for the nearly affine elements of a deformed box mesh). A bracket
@@ -126,12 +149,22 @@ TraceResult SegmentTracer::trace(const Vec3& p, const geometry::PointLocation& s
 void SegmentTracer::narrow_bracket(std::uint32_t e, const Vec3& p, const Vec3& v, const Vec3& xi_at_t,
                                    const Vec3& xi_q, double tol, double& lo, double& hi, Vec3& guess) const {
   double exit = hi;
+  int axis = -1;
   for (int d = 0; d < 3; ++d) {
-    const double delta = xi_q(d) - xi_at_t(d);
-    if (xi_q(d) > 1 && delta > 0) exit = std::min(exit, lo + (hi - lo) * (1 - xi_at_t(d)) / delta);
-    if (xi_q(d) < -1 && delta < 0) exit = std::min(exit, lo + (hi - lo) * (-1 - xi_at_t(d)) / delta);
+    const double delta = xi_q(d) - xi_at_t(d), bound = xi_q(d) > 1 ? 1.0 : -1.0;
+    if (std::abs(xi_q(d)) <= 1 || delta * bound <= 0) continue;
+    const double at = lo + (hi - lo) * (bound - xi_at_t(d)) / delta;
+    if (at < exit) exit = at, axis = d;
   }
-  if (!(exit > lo && exit < hi)) return;
+  if (axis < 0 || !(exit > lo && exit < hi)) return;
+  // A deformed element is not affine: the line meets its bilinear face a little elsewhere. Three
+  // Newton steps from the affine estimate reach it to rounding (a step of 1e-15, refine_exit's
+  // test, is below the rounding of positions ~1e4 µm, so it is not waited for).
+  const double side = xi_q(axis) > 1 ? 1.0 : -1.0;
+  const Vec3 at = xi_at_t + (exit - lo) / (hi - lo) * (xi_q - xi_at_t);
+  Vec3 eta(at((axis + 1) % 3), at((axis + 2) % 3), exit);
+  line_meets_face(locator_->element_coordinates(e), p, v, axis, side, eta, 3);
+  if (eta.allFinite() && eta(2) > lo && eta(2) < hi) exit = eta(2);
   for (double width : {30 * tol, 1e7 * tol}) {
     const double a = std::max(lo, exit - width), b = std::min(hi, exit + width);
     Vec3 g = guess;
@@ -157,21 +190,8 @@ void SegmentTracer::refine_exit(const Vec3& p, const Vec3& v, std::uint32_t e, d
   const double side = xi(axis) > 0 ? 1.0 : -1.0;
   const int face = 2 * axis + (side > 0 ? 1 : 0);
   const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-  // Exact intersection of the line with the bilinear face ξ_axis = ±1: Newton in (η1, η2, t).
   Vec3 eta(xi(a1), xi(a2), lo);
-  bool converged = false;
-  for (int it = 0; it < 20; ++it) {
-    Vec3 s;
-    s(axis) = side, s(a1) = eta(0), s(a2) = eta(1);
-    const Vec3 res = geometry::hex8_map(x, s) - (p + eta(2) * v);
-    const geometry::Mat3 jac = geometry::hex8_jacobian(x, s);
-    geometry::Mat3 m;
-    m.col(0) = jac.col(a1), m.col(1) = jac.col(a2), m.col(2) = -v;
-    const Vec3 step = m.partialPivLu().solve(res);
-    if (!step.allFinite()) break;
-    eta -= step;
-    if (step.cwiseAbs().maxCoeff() < 1e-15) { converged = true; break; }
-  }
+  const bool converged = line_meets_face(x, p, v, axis, side, eta);
   const double slack = 1e-6;
   if (converged && eta(2) >= lo - slack - 1e-6 && eta(2) <= hi + slack && std::abs(eta(0)) <= 1 + slack &&
       std::abs(eta(1)) <= 1 + slack) {

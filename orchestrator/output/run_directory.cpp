@@ -145,10 +145,20 @@ StatsTable StatsTable::continue_after(const std::string& path, std::vector<geome
       throw std::runtime_error(path + ": not a stats table of this build and probes (header differs)");
     kept = line + "\n";
     // Rows are in step order; a row cut off by a kill has no newline and is dropped with the rest.
+    std::uint32_t next = 0;  // the step the next kept row must have
     while (std::getline(in, line) && !in.eof()) {
-      if (std::stoul(line.substr(0, line.find(','))) > last_step) break;
+      const auto step = std::stoul(line.substr(0, line.find(',')));
+      if (step > last_step) break;
+      if (step != next)
+        throw std::runtime_error(path + ": row for step " + std::to_string(step) + " where step " +
+                                 std::to_string(next) + " was expected");
       kept += line + "\n";
+      ++next;
     }
+    // A checkpoint is written after its step's row, so every row up to it must be here.
+    if (next != last_step + 1)
+      throw std::runtime_error(path + ": " + std::to_string(next) + " rows (steps 0 .. " + std::to_string(last_step) +
+                               " expected): the table is older than the checkpoint");
   }
   table.path_ = path;
   table.out_.open(path, std::ios::binary | std::ios::trunc);

@@ -106,13 +106,16 @@ void Session::register_observers(const SessionOptions& options,
   const FrameObserver& frame_count = *frames;
   frames_ = frames.get();
   own(std::move(frames));
+  // stats.csv before the checkpoints: a step's row is on disk before its checkpoint is, so a run
+  // killed between the two resumes with every row up to its checkpoint (the other order lost
+  // the last row when a kill landed between them).
+  own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv"), config_.probe_set));
   auto checkpoints = std::make_unique<CheckpointObserver>(
       run_dir_.path(), config_.run.checkpoint_interval,
       [this](Origin service, std::uint32_t step) { return services_.checkpoint(service, step); },
       [this] { return services_.trace_bytes(); }, [this] { frames_->flush(); });
   checkpoints_ = checkpoints.get();
   own(std::move(checkpoints));
-  own(std::make_unique<StatsObserver>(run_dir_.file("stats.csv"), config_.probe_set));
   observers_.insert(observers_.end(), extra.begin(), extra.end());
   own(std::make_unique<RunRecordObserver>(run_dir_, config_, frame_count));
   own(std::make_unique<ProgressObserver>(options.progress, config_.probe_set, options.verbose));

@@ -38,7 +38,7 @@ struct SessionOptions {
 int run_session(const RunConfig& config, const SessionOptions& options);
 
 // The same, with more observers. They are notified after the built-in outputs (frames,
-// checkpoints, stats.csv) and before the run directory is finished (summary.json, the rename)
+// stats.csv, checkpoints) and before the run directory is finished (summary.json, the rename)
 // and the progress lines; they must outlive the call.
 int run_session(const RunConfig& config, const SessionOptions& options,
                 const std::vector<RunObserver*>& extra_observers);

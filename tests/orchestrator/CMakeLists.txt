@@ -2,6 +2,7 @@
 # (with the fake service, and with the real services once they are built) as e2e tests.
 angio_add_test(orchestrator_unit_tests
   SOURCES config_test.cpp fidelity_test.cpp child_process_test.cpp vtk_writer_test.cpp coupling_scheme_test.cpp atomic_file_test.cpp
+          stats_table_test.cpp
           e2e_support.cpp
   LIBS angio::orchestrator)
 # The same values through the orchestrator's reader and through each service's Init handler.
