@@ -161,9 +161,9 @@ StatsTable StatsTable::continue_after(const std::string& path, std::vector<geome
                                " expected): the table is older than the checkpoint");
   }
   table.path_ = path;
-  table.out_.open(path, std::ios::binary | std::ios::trunc);
-  table.out_ << kept;
-  table.out_.flush();
+  // Replaced whole, so a kill during the cut cannot leave a table shorter than its checkpoint.
+  write_file_atomically(path, kept);
+  table.out_.open(path, std::ios::binary | std::ios::app);
   if (!table.out_) throw std::runtime_error(path + ": cannot write");
   return table;
 }
