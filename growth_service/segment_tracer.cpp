@@ -86,10 +86,7 @@ TraceResult SegmentTracer::trace(const Vec3& p, const geometry::PointLocation& s
     // elements are convex enough for a straight segment to enter and leave each once.
     double lo = t, hi = 1;
     const double tol = len > 0 ? 1e-11 / len : 1;
-    if (q_solved) {
-      const Vec3 xi_q = guess;
-      narrow_bracket(e, p, v, xi_at_t, xi_q, tol, lo, hi, guess);
-    }
+    if (q_solved) narrow_bracket(e, p, v, xi_at_t, Vec3(guess), tol, lo, hi, guess);  // a copy: guess moves
     for (int it = 0; it < 200 && hi - lo > tol; ++it) {
       const double mid = 0.5 * (lo + hi);
       (inside(e, p + mid * v, true, nullptr, &guess) ? lo : hi) = mid;
@@ -139,28 +136,26 @@ bool line_meets_face(const geometry::Hex8Coordinates& x, const Vec3& p, const Ve
 
 // The bisection's bracket [lo, hi] narrowed around an estimate of where the segment leaves e:
 // where the straight line from ξ(p + t v) to ξ(q) in natural coordinates leaves [−1, 1]³ (exact
-// for an affine element, close for the nearly affine elements of a deformed box mesh). A bracket
-// is kept only once checked (inside at its low end, outside at its high end), so the bisection
-// ends, as before, on a parameter inside e within tol of one outside it; the wider brackets are
-// tried if the narrow one misses, and the whole segment's if all do. The ~37 halvings from
-// [t, 1] become 5 and two checks: on a LAC growth run's 5.7 million traced element crossings
-// the narrow bracket held for 97.9 %, the wide one for 0.5 %, and 0.15 % fell back to [t, 1]
-// (the rest had no estimate strictly inside (t, 1)).
+// for an affine element only), then where the segment meets that bilinear face. A bracket is
+// kept only once checked (inside at its low end, outside at its high end), so the bisection
+// ends, as before, on a parameter inside e within tol of one outside it; the wider bracket is
+// tried if the narrow one misses, and the whole [t, 1] if both do. The ~37 halvings become 5 and
+// two checks: over the LAC run's 412,910 bracketed crossings the narrow bracket held for 98.5 %,
+// the wide one for 1.5 %, and 0.03 % fell back (docs/growth.md, "The bisection's bracket").
 void SegmentTracer::narrow_bracket(std::uint32_t e, const Vec3& p, const Vec3& v, const Vec3& xi_at_t,
                                    const Vec3& xi_q, double tol, double& lo, double& hi, Vec3& guess) const {
-  double exit = hi;
+  double exit = hi, side = 0;
   int axis = -1;
   for (int d = 0; d < 3; ++d) {
     const double delta = xi_q(d) - xi_at_t(d), bound = xi_q(d) > 1 ? 1.0 : -1.0;
     if (std::abs(xi_q(d)) <= 1 || delta * bound <= 0) continue;
     const double at = lo + (hi - lo) * (bound - xi_at_t(d)) / delta;
-    if (at < exit) exit = at, axis = d;
+    if (at < exit) exit = at, axis = d, side = bound;
   }
   if (axis < 0 || !(exit > lo && exit < hi)) return;
   // A deformed element is not affine: the line meets its bilinear face a little elsewhere. Three
   // Newton steps from the affine estimate reach it to rounding (a step of 1e-15, refine_exit's
   // test, is below the rounding of positions ~1e4 µm, so it is not waited for).
-  const double side = xi_q(axis) > 1 ? 1.0 : -1.0;
   const Vec3 at = xi_at_t + (exit - lo) / (hi - lo) * (xi_q - xi_at_t);
   Vec3 eta(at((axis + 1) % 3), at((axis + 2) % 3), exit);
   line_meets_face(locator_->element_coordinates(e), p, v, axis, side, eta, 3);

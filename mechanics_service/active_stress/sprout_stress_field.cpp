@@ -139,6 +139,9 @@ struct NearSums {
 struct SourceArrays {
   std::vector<double> px, py, pz, vx, vy, vz;
 };
+// Its six fields, for the loops that treat them alike.
+constexpr std::array<std::vector<double> SourceArrays::*, 6> kSourceFields{
+    &SourceArrays::px, &SourceArrays::py, &SourceArrays::pz, &SourceArrays::vx, &SourceArrays::vy, &SourceArrays::vz};
 
 // The loops below run over whole vectors of kLanes entries from a run's start, the lanes past
 // the run's end counting zero. A run is short (a row's far cells, or the sources of a few
@@ -790,7 +793,7 @@ void SproutStressField::Impl::build(const std::vector<Sprout>& sprouts) {
     }
   for (std::size_t c = 0; c < cell_count; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
-  for (auto* v : {&src.px, &src.py, &src.pz, &src.vx, &src.vy, &src.vz}) v->assign(sources + kLanes, 0.0);
+  for (auto field : kSourceFields) (src.*field).assign(sources + kLanes, 0.0);
   for (std::size_t s = 0; s < sprouts.size(); ++s)
     for (std::size_t mask = 0; mask < images; ++mask) {
       source(s, mask, xi, vi);
@@ -1217,24 +1220,20 @@ void SproutStressField::Impl::evaluate_cluster(const Vec3* x, std::size_t count,
   }
   thread_local SourceArrays shared;
   std::size_t m = 0;
-  auto copy = [&](std::size_t b, std::size_t e) {
-    for (auto* v : {&shared.px, &shared.py, &shared.pz, &shared.vx, &shared.vy, &shared.vz})
-      if (v->size() < m + (e - b) + kLanes) v->resize(2 * (m + (e - b)) + kLanes);
-    std::copy(src.px.begin() + b, src.px.begin() + e, shared.px.begin() + m);
-    std::copy(src.py.begin() + b, src.py.begin() + e, shared.py.begin() + m);
-    std::copy(src.pz.begin() + b, src.pz.begin() + e, shared.pz.begin() + m);
-    std::copy(src.vx.begin() + b, src.vx.begin() + e, shared.vx.begin() + m);
-    std::copy(src.vy.begin() + b, src.vy.begin() + e, shared.vy.begin() + m);
-    std::copy(src.vz.begin() + b, src.vz.begin() + e, shared.vz.begin() + m);
-    m += e - b;
-  };
   visit_rows(centre, cutoff + radius, [&](int x0, int x1, int iy, int iz) {
-    copy(cell_start[linear(x0, iy, iz)], cell_start[linear(x1, iy, iz) + 1]);
+    const std::size_t b = cell_start[linear(x0, iy, iz)], e = cell_start[linear(x1, iy, iz) + 1];
+    for (auto field : kSourceFields) {
+      std::vector<double>& to = shared.*field;
+      if (to.size() < m + (e - b) + kLanes) to.resize(2 * (m + (e - b)) + kLanes);
+      std::copy((src.*field).begin() + b, (src.*field).begin() + e, to.begin() + m);
+    }
+    m += e - b;
   });
   // The lanes past the run read these: finite, and counted as zeros by the kernel.
-  for (auto* v : {&shared.px, &shared.py, &shared.pz, &shared.vx, &shared.vy, &shared.vz}) {
-    if (v->size() < m + kLanes) v->resize(m + kLanes);
-    std::fill(v->begin() + m, v->begin() + m + kLanes, 0.0);
+  for (auto field : kSourceFields) {
+    std::vector<double>& to = shared.*field;
+    if (to.size() < m + kLanes) to.resize(m + kLanes);
+    std::fill(to.begin() + m, to.begin() + m + kLanes, 0.0);
   }
   for (std::size_t i = 0; i < count; ++i) {
     PointSums sums{thread_terms(), with_gradient, {}};

@@ -45,8 +45,7 @@ TEST(SegmentTracer, PiecesEndOnTheFacesOfNonAffineElements) {
     const double tol = 1e-11 / v.norm();
     ASSERT_FALSE(r.pieces.empty());
     EXPECT_EQ(r.pieces.front().t0, 0.0);
-    EXPECT_FALSE(r.exits) << k;  // both ends are in the mesh; it is not convex, though, so
-    if (r.exits) continue;       // a segment may leave it: then there is nothing to check here
+    ASSERT_FALSE(r.exits) << k;  // both ends are in the mesh, which this deformation keeps convex
     EXPECT_EQ(r.pieces.back().t1, 1.0) << k;
     for (std::size_t i = 0; i < r.pieces.size(); ++i) {
       const auto& piece = r.pieces[i];
